@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(hvss VERSION 0.1.0 LANGUAGES C CXX)
+
+# hvss: networked haptic virtual-surgery simulator (Li, Gu, Zhang et al., "A Hybrid Collision
+# Response in a Haptic Virtual Surgery System"). See README.md and docs/ARCHITECTURE.md.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HVSS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(HVSS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(HVSS_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+# Executables land in <build>/bin so every preset has the same layout.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_compile_options(-Wall -Wextra)
+if(HVSS_WARNINGS_AS_ERRORS)
+  add_compile_options(-Werror)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fcl REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where the source tree and the read-only reference data live; tests skip what is absent.
+set(HVSS_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Reference data (paper, SOFA meshes)")
+
+include(cmake/HvssTesting.cmake)
+
+add_subdirectory(proto)
+add_subdirectory(common)
+add_subdirectory(server)
+add_subdirectory(client)
+
+if(HVSS_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(HVSS_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

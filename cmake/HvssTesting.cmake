@@ -1,0 +1,23 @@
+# hvss_add_test(NAME <target> SOURCES <files...> LIBS <libs...> LABELS <labels...>)
+# One GoogleTest executable; every test case is registered with CTest carrying the given labels
+# (unit, integration, stability, fuzz, faults, multiseat, security, hosts).
+include(GoogleTest)
+function(hvss_add_test)
+  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT T_LABELS)
+    message(FATAL_ERROR "hvss_add_test(${T_NAME}): every test needs LABELS")
+  endif()
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${T_NAME} PRIVATE
+    HVSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    HVSS_SHARED_DIR="${HVSS_SHARED_DIR}"
+    HVSS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  set_target_properties(${T_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${T_NAME}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+endfunction()

@@ -1,0 +1,1 @@
+# owned by the mesh work: hvss_mesh library (loaders, validation, boundary surface)

@@ -1,0 +1,5 @@
+add_subdirectory(mesh)
+add_subdirectory(tissue)
+add_subdirectory(collision)
+add_subdirectory(scene)
+add_subdirectory(pipeline)
