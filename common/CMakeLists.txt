@@ -1,2 +1,3 @@
 add_subdirectory(log)
+add_subdirectory(cli)
 add_subdirectory(mesh)

@@ -1,1 +1,1 @@
-# tests/unit/scene
+hvss_add_test(NAME scene_test SOURCES scene_loader_test.cc LIBS hvss_scene_file GTest::gmock LABELS unit)

@@ -1,0 +1,3 @@
+add_library(hvss_cli command_line.cc)
+target_include_directories(hvss_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hvss_cli PUBLIC CLI11::CLI11 hvss_log)

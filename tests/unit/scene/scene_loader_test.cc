@@ -1,0 +1,137 @@
+// The scene loader accepts a well-formed scene, fills defaults, and rejects every malformation
+// with the field's path (or line:column) and the reason.
+
+#include "server/scene/scene_loader.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace {
+
+using hvss::scene::parse_scene;
+using hvss::scene::SceneError;
+using testing::HasSubstr;
+
+class SceneLoaderTest : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("hvss_scene_test_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+    std::ofstream(dir_ / "a.msh") << "placeholder: only existence is checked here\n";
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::string valid() const {
+    return R"pb(
+      name: "t"
+      objects {
+        name: "kidney"
+        mesh: "a.msh"
+        material { density_kg_m3: 1050 youngs_modulus_pa: 1e4 poisson_ratio: 0.45 damping_s: 0.01 }
+        fixed_regions { min { x: 0 y: 0 z: 0 } max { x: 1 y: 1 z: 1 } }
+      }
+      objects {
+        name: "tumour"
+        mesh: "a.msh"
+        material { density_kg_m3: 1050 youngs_modulus_pa: 3e4 poisson_ratio: 0.45 }
+        bound_to: "kidney"
+        bind_distance: 0.001
+        bind_stiffness_n_per_m: 200
+      }
+      tool { name: "tool" mesh: "a.msh" radius: 0.005 start { z: 0.05 } }
+      methods { deformation: DEFORMATION_PENALTY force: FORCE_PENALTY penalty_stiffness_n_per_m: 300 }
+      timing { server_rate_hz: 500 tissue_dt_s: 0.001 }
+    )pb";
+  }
+
+  // Replaces the first occurrence of `from` in the valid scene and expects an error containing `what`.
+  void expect_error(const std::string& from, const std::string& to, const std::string& what) {
+    std::string text = valid();
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    try {
+      parse_scene(text, "x.pbtxt", dir_);
+      FAIL() << "accepted: " << to;
+    } catch (const SceneError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("x.pbtxt")) << e.what();
+      EXPECT_THAT(e.what(), HasSubstr(what)) << e.what();
+    }
+  }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(SceneLoaderTest, AcceptsValidSceneAndFillsDefaults) {
+  const auto s = parse_scene(valid(), "x.pbtxt", dir_);
+  ASSERT_EQ(s.objects_size(), 2);
+  EXPECT_EQ(s.objects(0).mesh_scale(), 1.0);
+  EXPECT_EQ(s.objects(0).material().distance_scale(), 1.0);
+  EXPECT_EQ(s.backtracking().step_amount(), 10);
+  EXPECT_DOUBLE_EQ(s.backtracking().epsilon(), 1e-4);
+  EXPECT_EQ(s.integrator(), hvss::v1::IMPLICIT_EULER);
+  EXPECT_TRUE(std::filesystem::path(s.objects(0).mesh()).is_absolute());
+}
+
+TEST_F(SceneLoaderTest, DefaultMethodsAreThePapers) {
+  std::string text = valid();
+  const std::string methods = "deformation: DEFORMATION_PENALTY force: FORCE_PENALTY ";
+  text.erase(text.find(methods), methods.size());
+  const auto s = parse_scene(text, "x.pbtxt", dir_);
+  EXPECT_EQ(s.methods().deformation(), hvss::v1::DEFORMATION_CONTACT_SURFACE);
+  EXPECT_EQ(s.methods().force(), hvss::v1::FORCE_INSERT_SPRING);
+}
+
+TEST_F(SceneLoaderTest, UnknownFieldNamesLineAndField) {
+  expect_error("name: \"t\"", "name: \"t\"\n colour: 3", "colour");
+  expect_error("name: \"t\"", "name: \"t\"\n colour: 3", "3:");  // line 3 of the text
+}
+
+TEST_F(SceneLoaderTest, SyntaxErrorNamesPosition) {
+  expect_error("radius: 0.005", "radius: 0.005 }", ":");
+}
+
+TEST_F(SceneLoaderTest, WrongTypeIsRejected) {
+  expect_error("radius: 0.005", "radius: \"big\"", "Expected double");
+  expect_error("radius: 0.005", "radius: \"big\"", "radius: \"big\"");  // quotes the line
+}
+
+TEST_F(SceneLoaderTest, MissingMeshFile) {
+  expect_error("mesh: \"a.msh\"", "mesh: \"nope.msh\"", "objects[0].mesh: mesh file");
+}
+
+TEST_F(SceneLoaderTest, OutOfRangeValues) {
+  expect_error("density_kg_m3: 1050", "density_kg_m3: 0", "objects[0].material.density_kg_m3: must be > 0");
+  expect_error("youngs_modulus_pa: 1e4", "youngs_modulus_pa: -5", "objects[0].material.youngs_modulus_pa");
+  expect_error("poisson_ratio: 0.45", "poisson_ratio: 0.5", "poisson_ratio: must be in [0, 0.5)");
+  expect_error("tissue_dt_s: 0.001", "tissue_dt_s: 0", "timing.tissue_dt_s: must be > 0");
+  expect_error("tissue_dt_s: 0.001", "tissue_dt_s: -0.001", "timing.tissue_dt_s");
+  expect_error("tissue_dt_s: 0.001", "tissue_dt_s: 0.0007", "whole multiple");
+  expect_error("server_rate_hz: 500", "server_rate_hz: 100", "timing.server_rate_hz: must be >= 250");
+  expect_error("radius: 0.005", "radius: 0", "tool.radius: must be > 0");
+  expect_error("penalty_stiffness_n_per_m: 300", "penalty_stiffness_n_per_m: -1", "methods.penalty_stiffness_n_per_m");
+  expect_error("bind_stiffness_n_per_m: 200", "bind_stiffness_n_per_m: 0", "objects[1].bind_stiffness_n_per_m");
+  expect_error("radius: 0.005", "radius: inf", "tool.radius: must be a finite number");
+  expect_error("radius: 0.005", "radius: nan", "tool.radius: must be a finite number");
+}
+
+TEST_F(SceneLoaderTest, InconsistentReferences) {
+  expect_error("bound_to: \"kidney\"", "bound_to: \"liver\"", "objects[1].bound_to: no object named 'liver'");
+  expect_error("bound_to: \"kidney\"", "bound_to: \"tumour\"", "bound to itself");
+  expect_error("name: \"tumour\"", "name: \"kidney\"", "objects[1].name: duplicate");
+  expect_error("max { x: 1 y: 1 z: 1 }", "max { x: -1 y: 1 z: 1 }", "fixed_regions[0]: min must not exceed max");
+}
+
+TEST_F(SceneLoaderTest, MissingPartsAreNamed) {
+  expect_error("tool { name: \"tool\" mesh: \"a.msh\" radius: 0.005 start { z: 0.05 } }", "", "tool: a scene needs a tool");
+}
+
+TEST(SceneLoaderFile, MissingSceneFile) {
+  EXPECT_THROW(hvss::scene::load_scene("/nonexistent/scene.pbtxt"), SceneError);
+}
+
+}  // namespace
