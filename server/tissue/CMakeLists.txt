@@ -1,1 +1,13 @@
-# server/tissue
+# server/tissue: the mass-point tissue model (Teschner et al. 2004) and its integrators.
+# Plain C++ structs in, no protobuf: the scene stage converts.
+add_library(hvss_tissue STATIC
+  constraint_set.cc
+  implicit_euler_integrator.cc
+  mass_point_model.cc
+  material_calibration.cc
+  model_builder.cc
+  system_operator.cc
+  verlet_integrator.cc
+)
+target_include_directories(hvss_tissue PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hvss_tissue PUBLIC Eigen3::Eigen spdlog::spdlog)

@@ -1,0 +1,94 @@
+#pragma once
+// Block-Jacobi preconditioned conjugate gradients (Hestenes-Stiefel; preconditioned form as in
+// Shewchuk, "An introduction to the conjugate gradient method without the agonizing pain",
+// B3) on vectors of 3-vectors, for the symmetric positive definite Euler system.
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <span>
+#include <vector>
+
+namespace hvss::tissue {
+
+struct CgResult {
+  int iterations = 0;
+  double relative_residual = 0;  // |b - A x| / |b| at exit
+  bool converged = true;
+};
+
+struct CgWorkspace {
+  std::vector<Eigen::Vector3d> r, z, p, q;
+  void resize(std::size_t n) {
+    r.resize(n);
+    z.resize(n);
+    p.resize(n);
+    q.resize(n);
+  }
+};
+
+namespace detail {
+inline double dot(std::span<const Eigen::Vector3d> a, std::span<const Eigen::Vector3d> b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += a[i].dot(b[i]);
+  return s;
+}
+}  // namespace detail
+
+// Solves A x = b from the initial guess in x. `apply(p, y)` computes y = A p; `inv_diag` holds
+// the inverted 3x3 diagonal blocks (zero rows for nodes removed from the system, whose entries of
+// b and x must be zero). Stops when |r| <= tolerance |b| or after max_iterations products. If the
+// initial guess is worse than zero (|r0| > |b|), starts from zero instead.
+template <class Apply>
+CgResult solve_pcg(Apply&& apply, std::span<const Eigen::Matrix3d> inv_diag,
+                   std::span<const Eigen::Vector3d> b, std::span<Eigen::Vector3d> x,
+                   double tolerance, int max_iterations, CgWorkspace& ws) {
+  const std::size_t n = b.size();
+  ws.resize(n);
+  CgResult result;
+  const double b_norm = std::sqrt(detail::dot(b, b));
+  if (b_norm == 0) {
+    for (auto& xi : x) xi.setZero();
+    return result;
+  }
+  apply(std::span<const Eigen::Vector3d>(x.data(), n), std::span<Eigen::Vector3d>(ws.q));
+  for (std::size_t i = 0; i < n; ++i) ws.r[i] = b[i] - ws.q[i];
+  double r_norm = std::sqrt(detail::dot(ws.r, ws.r));
+  if (r_norm > b_norm) {
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i].setZero();
+      ws.r[i] = b[i];
+    }
+    r_norm = b_norm;
+  }
+  for (std::size_t i = 0; i < n; ++i) ws.z[i] = inv_diag[i] * ws.r[i];
+  ws.p = ws.z;
+  double rz = detail::dot(ws.r, ws.z);
+  const double target = tolerance * b_norm;
+  int it = 0;
+  while (r_norm > target && it < max_iterations) {
+    apply(std::span<const Eigen::Vector3d>(ws.p), std::span<Eigen::Vector3d>(ws.q));
+    ++it;
+    const double pq = detail::dot(ws.p, ws.q);
+    if (!(pq > 0)) break;  // lost positive definiteness (or NaN): keep the current iterate
+    const double alpha = rz / pq;
+    double rr = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] += alpha * ws.p[i];
+      ws.r[i] -= alpha * ws.q[i];
+      ws.z[i] = inv_diag[i] * ws.r[i];
+      rr += ws.r[i].squaredNorm();
+    }
+    r_norm = std::sqrt(rr);
+    const double rz_new = detail::dot(ws.r, ws.z);
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    for (std::size_t i = 0; i < n; ++i) ws.p[i] = ws.z[i] + beta * ws.p[i];
+  }
+  result.iterations = it;
+  result.relative_residual = r_norm / b_norm;
+  result.converged = r_norm <= target;
+  return result;
+}
+
+}  // namespace hvss::tissue

@@ -1,0 +1,20 @@
+#pragma once
+// Options and per-step statistics of the implicit integrator's conjugate-gradient solve.
+
+namespace hvss::tissue {
+
+struct ImplicitSolverOptions {
+  // Stop when |b - A dv| <= cg_tolerance |b| (2-norm of the residual relative to the right-hand
+  // side h (f - h K v)). Measured iteration counts in docs/PERFORMANCE_TISSUE.md.
+  double cg_tolerance = 1e-3;
+  int cg_max_iterations = 200;  // safety cap; a step that hits it keeps the partial solution
+  bool warm_start = true;       // start CG from the previous step's dv
+};
+
+struct StepStats {
+  int cg_iterations = 0;  // 0 for Verlet
+  double cg_relative_residual = 0;
+  bool cg_converged = true;
+};
+
+}  // namespace hvss::tissue
