@@ -3,6 +3,7 @@
 // Units are SI (metres) once a scene has applied its scale.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross() in signed_volume
 
 #include <array>
 #include <cstdint>

@@ -1,0 +1,26 @@
+#pragma once
+// The boundary of a tet mesh: faces used by exactly one tetrahedron, oriented outward, with the
+// topology checks collision and rendering rely on (closed, manifold).
+
+#include "common/mesh/tet_mesh.h"
+
+#include <string>
+#include <vector>
+
+namespace hvss::mesh {
+
+struct BoundarySurface {
+  // Counter-clockwise seen from outside: (b-a)x(c-a) points away from the owning tet.
+  std::vector<Triangle> triangles;
+  bool closed = false;    // every edge is shared by exactly two boundary triangles
+  bool manifold = false;  // no edge has more than two triangles, no two fans meet at a vertex
+  int components = 0;     // edge-connected pieces of the surface
+  std::string problem;    // what is wrong when !closed or !manifold, else empty
+};
+
+BoundarySurface extract_boundary(const TetMesh& mesh);
+
+// Points on the boundary, sorted and unique.
+std::vector<Index> surface_nodes(const BoundarySurface& surface);
+
+}  // namespace hvss::mesh
