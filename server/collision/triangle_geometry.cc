@@ -141,11 +141,20 @@ std::optional<double> sphere_triangle_toi(const Eigen::Vector3d& from, const Eig
                                           double r, const Eigen::Vector3d& a,
                                           const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const double r2 = r * r;
-  if ((closest_point_on_triangle(from, a, b, c).point - from).squaredNorm() <= r2) return 0.0;
   const Eigen::Vector3d d = to - from;
+  const Eigen::Vector3d off = from - closest_point_on_triangle(from, a, b, c).point;
+  const double off2 = off.squaredNorm();
+  if (off2 < r2) return 0.0;
+  // Touching (to rounding) at the start: a contact now only if moving closer. A tool left exactly
+  // at its first-contact position by backtracking must be free to move away.
+  if (off2 <= r2 * (1.0 + 1e-9) && d.dot(off) < -1e-9 * d.norm() * std::sqrt(off2)) return 0.0;
   const double dd = d.squaredNorm();
   if (dd == 0.0) return std::nullopt;
 
+  // A double root of a cylinder/sphere entry is a tangent graze: distance reaches r and grows
+  // again without any overlap (e.g. sliding exactly at contact distance over a flat triangulated
+  // face). Rejecting near-double roots loses only overlaps < ~1e-10 of the radius.
+  constexpr double kGraze = 1e-10;
   double best = std::numeric_limits<double>::infinity();
   const auto consider = [&](double t) {
     if (t >= 0.0 && t <= 1.0 && t < best) best = t;
@@ -189,7 +198,7 @@ std::optional<double> sphere_triangle_toi(const Eigen::Vector3d& from, const Eig
     const double qc = m_perp.squaredNorm() - r2;
     if (qc <= 0.0 || qa <= 1e-30 * dd) continue;
     const double disc = qb * qb - 4.0 * qa * qc;
-    if (disc < 0.0) continue;
+    if (disc <= kGraze * qb * qb) continue;  // misses, or a tangent graze (double root)
     const double t = (-qb - std::sqrt(disc)) / (2.0 * qa);
     const double s = (m + t * d).dot(e) / ee;
     if (s >= 0.0 && s <= 1.0) consider(t);
@@ -201,7 +210,7 @@ std::optional<double> sphere_triangle_toi(const Eigen::Vector3d& from, const Eig
     const double qb = 2.0 * m.dot(d);
     const double qc = m.squaredNorm() - r2;
     const double disc = qb * qb - 4.0 * dd * qc;
-    if (disc < 0.0) continue;
+    if (disc <= kGraze * qb * qb) continue;
     consider((-qb - std::sqrt(disc)) / (2.0 * dd));
   }
 

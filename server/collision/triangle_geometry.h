@@ -41,9 +41,11 @@ double solid_angle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eig
 
 // First time t in [0, 1] at which a sphere of radius r whose centre moves from `from` to `to`
 // touches triangle (a, b, c) (distance centre-triangle == r), or nullopt. Returns 0 when it
-// already touches at `from`. Exact: the Minkowski sum triangle + ball is bounded by two face caps,
-// three edge cylinders and three vertex spheres; the first entry into the sum is the earliest
-// valid entry into one of those pieces (Ericson 5.5.7 in spirit, solved in closed form).
+// already overlaps at `from`, or touches there and moves closer (touching and moving away or
+// sliding is not a contact, nor is a tangent graze that never overlaps). Exact: the Minkowski sum
+// triangle + ball is bounded by two face caps, three edge cylinders and three vertex spheres; the
+// first entry into the sum is the earliest valid entry into one of those pieces (Ericson 5.5.7 in
+// spirit, solved in closed form).
 std::optional<double> sphere_triangle_toi(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                                           double r, const Eigen::Vector3d& a,
                                           const Eigen::Vector3d& b, const Eigen::Vector3d& c);

@@ -439,6 +439,7 @@ TEST(CollisionWorld, RefitGivesContactsAtTheNewPlace) {
       EXPECT_LT((a[i].normal - b[i].normal).norm(), 1e-9);
     }
     with_contacts += a.empty() ? 0 : 1;
+    EXPECT_EQ(w.sphere_penetrates(c, r), !a.empty());  // IsInside agrees with the contacts
     EXPECT_EQ(w.sphere_penetrates(c, r), fresh.sphere_penetrates(c, r));
     EXPECT_EQ(w.point_inside(id, c), fresh.point_inside(0, c));
     const Vector3d to = c + 0.03 * random_unit(rng);
@@ -533,6 +534,13 @@ TEST(CollisionWorld, SweepGivesAnalyticTimeOfImpact) {
   // Missing the slab entirely; starting in contact.
   EXPECT_FALSE(s.world.sweep(Vector3d(0, 0, 0.03), Vector3d(0.05, 0, 0.02), s.r).has_value());
   EXPECT_EQ(s.world.sweep(Vector3d(0, 0, 0.001), Vector3d(0, 0, 0.03), s.r), 0.0);
+  // Exactly touching (centre at z = r, as backtracking can leave it): moving away or sliding is
+  // free, moving closer is a contact at t = 0.
+  const Vector3d touching(0.0, 0.0, s.r);
+  EXPECT_FALSE(s.world.sphere_penetrates(touching, s.r));
+  EXPECT_FALSE(s.world.sweep(touching, touching + Vector3d(0, 0, 0.01), s.r).has_value());
+  EXPECT_FALSE(s.world.sweep(touching, touching + Vector3d(0.01, 0, 0), s.r).has_value());
+  EXPECT_EQ(s.world.sweep(touching, touching - Vector3d(0, 0, 0.01), s.r), 0.0);
 
   // Against sampling on the curved surface.
   const SurfaceMesh m = icosphere(Vector3d::Zero(), kBigR, kIcoN);
