@@ -176,8 +176,7 @@ std::vector<Contact> CollisionWorld::sphere_contacts(const Eigen::Vector3d& cent
       const double distance = (cp.point - centre).norm();
       // Strictly closer than the radius counts, as in sphere_penetrates (a touching sphere has
       // depth 0 and no force). FCL's own tolerance may report slightly farther triangles.
-      if (distance >= radius && !centre_inside) continue;
-      if (distance > radius) continue;
+      if (centre_inside ? distance > radius : distance >= radius) continue;
       add(t, cp.point, cp.barycentric, distance);
     }
     if (centre_inside && contacts.size() == first_new) {
