@@ -1,1 +1,3 @@
 # benchmarks
+add_subdirectory(collision)
+add_subdirectory(tissue)

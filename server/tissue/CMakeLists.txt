@@ -6,7 +6,7 @@ add_library(hvss_tissue STATIC
   mass_point_model.cc
   material_calibration.cc
   model_builder.cc
-  system_operator.cc
+  linearised_system.cc
   verlet_integrator.cc
 )
 target_include_directories(hvss_tissue PUBLIC ${PROJECT_SOURCE_DIR})

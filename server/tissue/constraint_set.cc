@@ -9,40 +9,32 @@ namespace {
 // because its two gradients are opposite.
 template <class Constraint, std::size_t N = Constraint::kNodes>
 double add_family_forces(std::span<const Constraint> cs, std::span<const Eigen::Vector3d> x,
-                         std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f,
-                         std::array<Eigen::Vector3d, N>* grad_out) {
+                         std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f) {
   double energy = 0;
   std::array<Eigen::Vector3d, N> g;
-  for (std::size_t c = 0; c < cs.size(); ++c) {
-    const Constraint& k = cs[c];
+  for (const Constraint& k : cs) {
     const double value = k.evaluate(x, g);
     double rate = 0;  // dC/dt = sum_j dC/dx_j . v_j
     for (std::size_t a = 0; a < N; ++a) rate += g[a].dot(v[k.nodes[a]]);
     const double s = -k.stiffness * value - k.damping * rate;
     for (std::size_t a = 0; a < N; ++a) f[k.nodes[a]] += s * g[a];
     energy += 0.5 * k.stiffness * value * value;
-    if (grad_out) grad_out[c] = g;
   }
   return energy;
 }
 
 double add_distance_forces(std::span<const DistanceConstraint> cs,
                            std::span<const Eigen::Vector3d> x, std::span<const Eigen::Vector3d> v,
-                           std::span<Eigen::Vector3d> f, Linearisation* lin) {
+                           std::span<Eigen::Vector3d> f) {
   double energy = 0;
   std::array<Eigen::Vector3d, 2> g;
-  for (std::size_t c = 0; c < cs.size(); ++c) {
-    const DistanceConstraint& k = cs[c];
+  for (const DistanceConstraint& k : cs) {
     const double value = k.evaluate(x, g);
     const double rate = g[1].dot(v[k.nodes[1]] - v[k.nodes[0]]);
     const Eigen::Vector3d force = (-k.stiffness * value - k.damping * rate) * g[1];
     f[k.nodes[1]] += force;
     f[k.nodes[0]] -= force;
     energy += 0.5 * k.stiffness * value * value;
-    if (lin) {
-      lin->distance_grad[c] = g[1];
-      lin->distance_curvature[c] = k.stretched_curvature(value);
-    }
   }
   return energy;
 }
@@ -63,18 +55,11 @@ double add_binding_forces(std::span<const BindingSpring> bs, std::span<const Eig
 }  // namespace
 
 double ConstraintSet::add_forces(std::span<const Eigen::Vector3d> x,
-                                 std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f,
-                                 Linearisation* lin) const {
-  if (lin) {
-    lin->distance_grad.resize(distance.size());
-    lin->distance_curvature.resize(distance.size());
-    lin->area_grad.resize(area.size());
-    lin->volume_grad.resize(volume.size());
-  }
-  double e = add_distance_forces(distance, x, v, f, lin);
-  e += add_family_forces<AreaConstraint>(area, x, v, f, lin ? lin->area_grad.data() : nullptr);
-  e +=
-      add_family_forces<VolumeConstraint>(volume, x, v, f, lin ? lin->volume_grad.data() : nullptr);
+                                 std::span<const Eigen::Vector3d> v,
+                                 std::span<Eigen::Vector3d> f) const {
+  double e = add_distance_forces(distance, x, v, f);
+  e += add_family_forces<AreaConstraint>(area, x, v, f);
+  e += add_family_forces<VolumeConstraint>(volume, x, v, f);
   e += add_binding_forces(bindings, x, v, f);
   return e;
 }

@@ -1,22 +1,17 @@
 #include "server/tissue/implicit_euler_integrator.h"
 
-#include "server/tissue/system_operator.h"
-
 namespace hvss::tissue {
 
 CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, const Loads& loads,
                                        double dt) {
   const std::size_t n = s.position.size();
   force_.assign(n, Eigen::Vector3d::Zero());
+  kv_.assign(n, Eigen::Vector3d::Zero());
   rhs_.resize(n);
-  kv_.resize(n);
-  inv_diag_.resize(n);
   if (dv_.size() != n || !options_.warm_start) dv_.assign(n, Eigen::Vector3d::Zero());
 
-  cs.add_forces(s.position, s.velocity, force_, &lin_);
-
-  // Right-hand side h (f - h K v) (Baraff & Witkin Eq. 6 with df/dx = -K).
-  apply_system(cs, lin_, s.mass, s.fixed, {0, 0, 1}, s.velocity, kv_);
+  // One pass: forces, K v, and A = M + h D + h^2 K (Baraff & Witkin Eq. 6, df/dx = -K).
+  system_.linearise(cs, s.position, s.velocity, s.mass, s.fixed, {1, dt, dt * dt}, force_, kv_);
   for (std::size_t i = 0; i < n; ++i) {
     if (s.fixed[i]) {
       rhs_[i].setZero();
@@ -27,13 +22,10 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
     rhs_[i] = dt * (f - dt * kv_[i]);
   }
 
-  const SystemCoefficients coef{1, dt, dt * dt};
-  system_block_diagonal_inverse(cs, lin_, s.mass, s.fixed, coef, inv_diag_);
-  const CgResult result = solve_pcg(
-      [&](std::span<const Eigen::Vector3d> p, std::span<Eigen::Vector3d> y) {
-        apply_system(cs, lin_, s.mass, s.fixed, coef, p, y);
-      },
-      inv_diag_, rhs_, dv_, options_.cg_tolerance, options_.cg_max_iterations, ws_);
+  const CgResult result = solve_pcg([&](std::span<const Eigen::Vector3d> p,
+                                        std::span<Eigen::Vector3d> y) { system_.apply(p, y); },
+                                    system_.inverse_block_diagonal(), rhs_, dv_,
+                                    options_.cg_tolerance, options_.cg_max_iterations, ws_);
 
   for (std::size_t i = 0; i < n; ++i) {
     if (s.fixed[i]) {

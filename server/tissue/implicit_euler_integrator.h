@@ -2,7 +2,7 @@
 // Linearised backward Euler (Baraff & Witkin 1998, "Large steps in cloth simulation", Eq. 6-7):
 // one Newton step of  v1 = v0 + h M^-1 f(x0 + h v1, v1),  i.e.
 //   (M + h D + h^2 K) dv = h (f0 - h K v0),   v1 = v0 + dv,   x1 = x0 + h v1,
-// with K = -df/dx (PSD Gauss-Newton, system_operator.h) and D = -df/dv. Solved by block-Jacobi
+// with K = -df/dx (PSD Gauss-Newton, linearised_system.h) and D = -df/dv. Solved by block-Jacobi
 // preconditioned CG, matrix-free on gradients cached once per step, warm-started from the
 // previous step's dv. Unconditionally stable for the linearised system; the truncated CG
 // iterate keeps that in practice because CG's first iterations remove the stiff (high-frequency)
@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "server/tissue/constraint_set.h"
+#include "server/tissue/linearised_system.h"
 #include "server/tissue/node_state.h"
 #include "server/tissue/pcg.h"
 #include "server/tissue/solver_options.h"
@@ -29,9 +30,8 @@ class ImplicitEulerIntegrator {
 
  private:
   ImplicitSolverOptions options_;
-  Linearisation lin_;
+  LinearisedSystem system_;
   std::vector<Eigen::Vector3d> force_, rhs_, kv_, dv_;
-  std::vector<Eigen::Matrix3d> inv_diag_;
   CgWorkspace ws_;
 };
 

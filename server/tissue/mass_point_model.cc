@@ -7,8 +7,8 @@
 #include <stdexcept>
 
 #include "server/tissue/implicit_euler_integrator.h"
+#include "server/tissue/linearised_system.h"
 #include "server/tissue/model_builder.h"
-#include "server/tissue/system_operator.h"
 #include "server/tissue/verlet_integrator.h"
 
 namespace hvss::tissue {
@@ -110,7 +110,7 @@ void MassPointModel::internal_forces(std::span<Eigen::Vector3d> out) const {
   }
   std::fill(out.begin(), out.end(), Eigen::Vector3d::Zero());
   const NodeState& s = impl_->model.state;
-  impl_->model.constraints.add_forces(s.position, s.velocity, out, nullptr);
+  impl_->model.constraints.add_forces(s.position, s.velocity, out);
 }
 
 double MassPointModel::potential_energy() const {
@@ -139,24 +139,39 @@ bool MassPointModel::finite() const {
   return true;
 }
 
-double MassPointModel::explicit_step_limit_estimate() const {
-  const NodeState& s = impl_->model.state;
-  const ConstraintSet& cs = impl_->model.constraints;
-  const std::size_t n = s.position.size();
-  Linearisation lin;
-  std::vector<Eigen::Vector3d> scratch(n, Eigen::Vector3d::Zero());
-  cs.add_forces(s.position, s.velocity, scratch, &lin);
+namespace {
 
-  // Power iteration on S = M^-1/2 K M^-1/2 restricted to free nodes; Rayleigh quotient z.Sz.
-  std::vector<double> inv_sqrt_m(n);
+// K (Gauss-Newton, free nodes only) at the current state, and W = M^-1/2 on free nodes.
+struct Stiffness {
+  LinearisedSystem k;
+  std::vector<double> w;
+};
+
+Stiffness stiffness_at(const BuiltModel& model) {
+  const NodeState& s = model.state;
+  const std::size_t n = s.position.size();
+  Stiffness out;
+  std::vector<Eigen::Vector3d> scratch(n, Eigen::Vector3d::Zero());
+  out.k.linearise(model.constraints, s.position, s.velocity, s.mass, s.fixed, {0, 0, 1}, scratch,
+                  {});
+  out.w.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    inv_sqrt_m[i] = s.fixed[i] || !(s.mass[i] > 0) ? 0.0 : 1.0 / std::sqrt(s.mass[i]);
+    out.w[i] = s.fixed[i] || !(s.mass[i] > 0) ? 0.0 : 1.0 / std::sqrt(s.mass[i]);
   }
+  return out;
+}
+
+}  // namespace
+
+double MassPointModel::explicit_step_limit_estimate() const {
+  const Stiffness st = stiffness_at(impl_->model);
+  const std::size_t n = st.w.size();
+  // Power iteration on S = W K W; the Rayleigh quotient z.Sz approaches lambda_max from below.
   std::mt19937 rng(12345);
   std::normal_distribution<double> normal;
   std::vector<Eigen::Vector3d> z(n), p(n), y(n);
   for (std::size_t i = 0; i < n; ++i) {
-    z[i] = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)) * (inv_sqrt_m[i] > 0 ? 1 : 0);
+    z[i] = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)) * (st.w[i] > 0 ? 1 : 0);
   }
   double lambda = 0;
   for (int it = 0; it < 300; ++it) {
@@ -166,12 +181,12 @@ double MassPointModel::explicit_step_limit_estimate() const {
     if (!(norm > 0)) break;
     for (std::size_t i = 0; i < n; ++i) {
       z[i] /= norm;
-      p[i] = inv_sqrt_m[i] * z[i];
+      p[i] = st.w[i] * z[i];
     }
-    apply_system(cs, lin, s.mass, s.fixed, {0, 0, 1}, p, y);
+    st.k.apply(p, y);
     double rq = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      y[i] *= inv_sqrt_m[i];
+      y[i] *= st.w[i];
       rq += z[i].dot(y[i]);
     }
     lambda = rq;
@@ -181,55 +196,12 @@ double MassPointModel::explicit_step_limit_estimate() const {
 }
 
 double MassPointModel::explicit_step_limit_bound() const {
-  const NodeState& s = impl_->model.state;
-  const ConstraintSet& cs = impl_->model.constraints;
-  const std::size_t n = s.position.size();
-  Linearisation lin;
-  std::vector<Eigen::Vector3d> scratch(n, Eigen::Vector3d::Zero());
-  cs.add_forces(s.position, s.velocity, scratch, &lin);
-
-  // Gershgorin on S = M^-1/2 K M^-1/2: lambda_max <= max_i sum_j |S_ij|, and a constraint with
-  // gradients g_a adds k |g_a| |g_b| / sqrt(m_a m_b) to |S_ab| (a rank-one block's norm).
-  std::vector<double> w(n);  // 1/sqrt(m) for free nodes, 0 for fixed
-  for (std::size_t i = 0; i < n; ++i) {
-    w[i] = s.fixed[i] || !(s.mass[i] > 0) ? 0.0 : 1.0 / std::sqrt(s.mass[i]);
-  }
-  std::vector<double> row(n, 0.0);
-  auto add = [&](double k, std::span<const mesh::Index> nodes, std::span<const double> gnorm) {
-    double sum = 0;
-    for (std::size_t b = 0; b < nodes.size(); ++b) sum += gnorm[b] * w[nodes[b]];
-    for (std::size_t a = 0; a < nodes.size(); ++a)
-      row[nodes[a]] += k * gnorm[a] * w[nodes[a]] * sum;
-  };
-  for (std::size_t c = 0; c < cs.distance.size(); ++c) {
-    const DistanceConstraint& d = cs.distance[c];
-    const double g = lin.distance_grad[c].norm();
-    const double gn[2] = {g, g};
-    add(d.stiffness, d.nodes, gn);
-    // The stretched-edge curvature block g_c (I - n n^T) has norm g_c in all four blocks.
-    const double curv = lin.distance_curvature[c];
-    const double wi = w[d.nodes[0]], wj = w[d.nodes[1]];
-    row[d.nodes[0]] += curv * wi * (wi + wj);
-    row[d.nodes[1]] += curv * wj * (wi + wj);
-  }
-  for (std::size_t c = 0; c < cs.area.size(); ++c) {
-    double gn[3];
-    for (int a = 0; a < 3; ++a) gn[a] = lin.area_grad[c][a].norm();
-    add(cs.area[c].stiffness, cs.area[c].nodes, gn);
-  }
-  for (std::size_t c = 0; c < cs.volume.size(); ++c) {
-    double gn[4];
-    for (int a = 0; a < 4; ++a) gn[a] = lin.volume_grad[c][a].norm();
-    add(cs.volume[c].stiffness, cs.volume[c].nodes, gn);
-  }
-  for (const BindingSpring& b : cs.bindings) {
-    const mesh::Index nodes[5] = {b.node, b.tet[0], b.tet[1], b.tet[2], b.tet[3]};
-    const double gn[5] = {1, std::abs(b.weights[0]), std::abs(b.weights[1]), std::abs(b.weights[2]),
-                          std::abs(b.weights[3])};
-    add(b.stiffness, nodes, gn);
-  }
+  // Gershgorin: lambda_max(W K W) <= max_i sum_j |(W K W)_ij|.
+  const Stiffness st = stiffness_at(impl_->model);
+  std::vector<double> row(st.w.size());
+  st.k.gershgorin_rows(st.w, row);
   double lambda = 0;
-  for (std::size_t i = 0; i < n; ++i) lambda = std::max(lambda, row[i]);
+  for (double r : row) lambda = std::max(lambda, r);
   return impl_->step_from_omega2(lambda);
 }
 

@@ -72,15 +72,15 @@ CgResult solve_pcg(Apply&& apply, std::span<const Eigen::Matrix3d> inv_diag,
     const double pq = detail::dot(ws.p, ws.q);
     if (!(pq > 0)) break;  // lost positive definiteness (or NaN): keep the current iterate
     const double alpha = rz / pq;
-    double rr = 0;
+    double rr = 0, rz_new = 0;  // one fused pass: the vector work is ~20% of an iteration
     for (std::size_t i = 0; i < n; ++i) {
       x[i] += alpha * ws.p[i];
       ws.r[i] -= alpha * ws.q[i];
       ws.z[i] = inv_diag[i] * ws.r[i];
       rr += ws.r[i].squaredNorm();
+      rz_new += ws.r[i].dot(ws.z[i]);
     }
     r_norm = std::sqrt(rr);
-    const double rz_new = detail::dot(ws.r, ws.z);
     const double beta = rz_new / rz;
     rz = rz_new;
     for (std::size_t i = 0; i < n; ++i) ws.p[i] = ws.z[i] + beta * ws.p[i];

@@ -8,9 +8,9 @@
 #include <numeric>
 #include <random>
 
+#include "server/tissue/linearised_system.h"
 #include "server/tissue/mass_point_model.h"
 #include "server/tissue/model_builder.h"
-#include "server/tissue/system_operator.h"
 #include "tests/unit/tissue/tissue_test_util.h"
 
 namespace hvss::tissue {
@@ -117,7 +117,7 @@ TEST(TissueModel, ForcesAreNegativeEnergyGradient) {
 std::vector<Eigen::Vector3d> forces(const BuiltModel& b, std::span<const Eigen::Vector3d> x,
                                     std::span<const Eigen::Vector3d> v) {
   std::vector<Eigen::Vector3d> f(x.size(), Eigen::Vector3d::Zero());
-  b.constraints.add_forces(x, v, f, nullptr);
+  b.constraints.add_forces(x, v, f);
   return f;
 }
 
@@ -139,10 +139,10 @@ std::vector<Eigen::Vector3d> fd_product(const BuiltModel& b, std::vector<Eigen::
 std::vector<Eigen::Vector3d> product(const BuiltModel& b, std::span<const Eigen::Vector3d> x,
                                      std::span<const Eigen::Vector3d> v, SystemCoefficients coef,
                                      std::span<const Eigen::Vector3d> p) {
-  Linearisation lin;
-  std::vector<Eigen::Vector3d> scratch(x.size(), Eigen::Vector3d::Zero()), y(x.size());
-  b.constraints.add_forces(x, v, scratch, &lin);
-  apply_system(b.constraints, lin, b.state.mass, b.state.fixed, coef, p, y);
+  LinearisedSystem sys;
+  std::vector<Eigen::Vector3d> f(x.size(), Eigen::Vector3d::Zero()), y(x.size());
+  sys.linearise(b.constraints, x, v, b.state.mass, b.state.fixed, coef, f, {});
+  sys.apply(p, y);
   return y;
 }
 
@@ -197,6 +197,57 @@ TEST(TissueModel, DampingProductIsExactVelocityDerivative) {
   const auto v = random_field(rng, x.size(), 0.1);
   const auto p = random_field(rng, x.size(), 1.0);
   expect_near_vectors(product(b, x, v, {0, 1, 0}, p), fd_product(b, x, v, p, true, 1e-4), 1e-7);
+}
+
+TEST(TissueModel, LinearisationForcesRightHandSideAndDiagonalAreConsistent) {
+  auto s = kidney_and_tumour(testing::soft_material(0.01), testing::stiff_material(0.02));
+  s.bodies[0].fixed_nodes = {0, 1, 2};
+  const BuiltModel b = build_model(s.bodies, s.bindings);
+  std::mt19937 rng(16);
+  auto x = b.state.position;
+  for (auto& xi : x) xi *= 1.02;
+  for (auto& xi : x) xi += random_vector(rng, 1e-3);
+  const auto v = random_field(rng, x.size(), 0.1);
+  const std::size_t n = x.size();
+  const SystemCoefficients coef{1, 2e-3, 4e-6};
+  LinearisedSystem sys;
+  std::vector<Eigen::Vector3d> f(n, Eigen::Vector3d::Zero()), kv(n, Eigen::Vector3d::Zero());
+  sys.linearise(b.constraints, x, v, b.state.mass, b.state.fixed, coef, f, kv);
+  // Same forces as the plain force pass.
+  expect_near_vectors(forces(b, x, v), f, 1e-12);
+  // K v of the right-hand side = the K product, on free nodes.
+  auto k_v = product(b, x, v, {0, 0, 1}, v);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (b.state.fixed[i]) {
+      EXPECT_TRUE(kv[i].isZero());
+    }
+  }
+  expect_near_vectors(k_v, kv, 1e-12);
+  // The block diagonal is A's: A e_(i,d) restricted to node i.
+  for (std::size_t i = 0; i < n; i += 7) {
+    if (b.state.fixed[i]) {
+      EXPECT_TRUE(sys.inverse_block_diagonal()[i].isZero());
+      continue;
+    }
+    Eigen::Matrix3d block;
+    for (int d = 0; d < 3; ++d) {
+      std::vector<Eigen::Vector3d> e(n, Eigen::Vector3d::Zero()), y(n);
+      e[i][d] = 1;
+      sys.apply(e, y);
+      block.col(d) = y[i];
+    }
+    EXPECT_LE((block * sys.inverse_block_diagonal()[i] - Eigen::Matrix3d::Identity()).norm(), 1e-9)
+        << "node " << i;
+  }
+  // Fixed rows of A are zero.
+  std::vector<Eigen::Vector3d> y(n);
+  const auto p = random_field(rng, n, 1.0);
+  sys.apply(p, y);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (b.state.fixed[i]) {
+      EXPECT_TRUE(y[i].isZero());
+    }
+  }
 }
 
 TEST(TissueModel, SystemIsSymmetricPositiveSemiDefiniteAwayFromRest) {

@@ -1,0 +1,214 @@
+#include "server/tissue/linearised_system.h"
+
+#include <Eigen/LU>
+
+#include <cmath>
+
+namespace hvss::tissue {
+namespace {
+
+// m += g g^T, upper triangle only (mirrored when the diagonal is inverted).
+inline void add_outer_upper(Eigen::Matrix3d& m, const Eigen::Vector3d& g, double s) {
+  const Eigen::Vector3d sg = s * g;
+  m(0, 0) += sg[0] * g[0];
+  m(0, 1) += sg[0] * g[1];
+  m(0, 2) += sg[0] * g[2];
+  m(1, 1) += sg[1] * g[1];
+  m(1, 2) += sg[1] * g[2];
+  m(2, 2) += sg[2] * g[2];
+}
+
+template <class Constraint, std::size_t N = Constraint::kNodes, class RowT>
+void linearise_family(std::span<const Constraint> cs, std::span<const Eigen::Vector3d> x,
+                      std::span<const Eigen::Vector3d> v, SystemCoefficients coef,
+                      std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv,
+                      std::span<Eigen::Matrix3d> diag, std::vector<RowT>& rows) {
+  rows.resize(cs.size());
+  std::array<Eigen::Vector3d, N> g;
+  const bool want_kv = !kv.empty();
+  for (std::size_t c = 0; c < cs.size(); ++c) {
+    const Constraint& k = cs[c];
+    const double value = k.evaluate(x, g);
+    double rate = 0;
+    for (std::size_t a = 0; a < N; ++a) rate += g[a].dot(v[k.nodes[a]]);
+    const double s = -k.stiffness * value - k.damping * rate;
+    const double a_c = coef.damping * k.damping + coef.stiffness * k.stiffness;
+    const double root = std::sqrt(a_c);
+    RowT& row = rows[c];
+    for (std::size_t a = 0; a < N; ++a) {
+      const mesh::Index i = k.nodes[a];
+      f[i] += s * g[a];
+      if (want_kv) kv[i] += (k.stiffness * rate) * g[a];
+      add_outer_upper(diag[i], g[a], a_c);
+      row.nodes[a] = i;
+      row.g[a] = root * g[a];
+    }
+  }
+}
+
+}  // namespace
+
+void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen::Vector3d> x,
+                                 std::span<const Eigen::Vector3d> v, std::span<const double> mass,
+                                 std::span<const std::uint8_t> fixed, SystemCoefficients coef,
+                                 std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv) {
+  const std::size_t n = x.size();
+  mass_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) mass_[i] = coef.mass * mass[i];
+  fixed_.assign(fixed.begin(), fixed.end());
+  inv_diag_.assign(n, Eigen::Matrix3d::Zero());
+  const bool want_kv = !kv.empty();
+
+  distance_.resize(cs.distance.size());
+  std::array<Eigen::Vector3d, 2> g;
+  for (std::size_t c = 0; c < cs.distance.size(); ++c) {
+    const DistanceConstraint& k = cs.distance[c];
+    const double value = k.evaluate(x, g);
+    const Eigen::Vector3d dv = v[k.nodes[1]] - v[k.nodes[0]];
+    const double rate = g[1].dot(dv);
+    const Eigen::Vector3d force = (-k.stiffness * value - k.damping * rate) * g[1];
+    f[k.nodes[1]] += force;
+    f[k.nodes[0]] -= force;
+    const double inv_rest2 = 1.0 / (k.rest * k.rest);
+    const double curvature = k.stretched_curvature(value);
+    DistanceRow& row = distance_[c];
+    row.i = k.nodes[0];
+    row.j = k.nodes[1];
+    row.n = g[1] * k.rest;  // unit (or zero for a collapsed edge)
+    row.alpha = (coef.damping * k.damping + coef.stiffness * k.stiffness) * inv_rest2;
+    row.curvature = coef.stiffness * curvature;
+    if (want_kv) {
+      // K dv = k/L0^2 n (n.dv) + curvature (I - n n^T) dv, with rate = (n.dv)/L0.
+      const double ndv = rate * k.rest;
+      const Eigen::Vector3d out =
+          (k.stiffness * inv_rest2 * ndv) * row.n + curvature * (dv - ndv * row.n);
+      kv[k.nodes[1]] += out;
+      kv[k.nodes[0]] -= out;
+    }
+    // Both ends get the block (alpha - curvature) n n^T + curvature I (upper triangle). Built in
+    // scalars: a Matrix3d temporary here cost a store-forwarding stall per edge (measured).
+    const double q = row.alpha - row.curvature;
+    const double n0 = row.n[0], n1 = row.n[1], n2 = row.n[2];
+    const double b00 = q * n0 * n0 + row.curvature, b01 = q * n0 * n1, b02 = q * n0 * n2;
+    const double b11 = q * n1 * n1 + row.curvature, b12 = q * n1 * n2;
+    const double b22 = q * n2 * n2 + row.curvature;
+    for (Eigen::Matrix3d* m : {&inv_diag_[row.i], &inv_diag_[row.j]}) {
+      (*m)(0, 0) += b00;
+      (*m)(0, 1) += b01;
+      (*m)(0, 2) += b02;
+      (*m)(1, 1) += b11;
+      (*m)(1, 2) += b12;
+      (*m)(2, 2) += b22;
+    }
+  }
+  linearise_family<AreaConstraint>(cs.area, x, v, coef, f, kv, inv_diag_, area_);
+  std::vector<Row<4>>& tets = scratch_volume_;
+  linearise_family<VolumeConstraint>(cs.volume, x, v, coef, f, kv, inv_diag_, tets);
+  volume_.resize(tets.size());
+  for (std::size_t c = 0; c < tets.size(); ++c) {
+    volume_[c].nodes = tets[c].nodes;
+    volume_[c].g = {tets[c].g[1], tets[c].g[2], tets[c].g[3]};
+  }
+
+  bindings_.resize(cs.bindings.size());
+  for (std::size_t c = 0; c < cs.bindings.size(); ++c) {
+    const BindingSpring& b = cs.bindings[c];
+    const Eigen::Vector3d d = b.offset(x);
+    const Eigen::Vector3d rel = b.offset(v);
+    const Eigen::Vector3d force = -b.stiffness * d - b.damping * rel;
+    BindingRow& row = bindings_[c];
+    row.nodes = {b.node, b.tet[0], b.tet[1], b.tet[2], b.tet[3]};
+    row.c = {1, -b.weights[0], -b.weights[1], -b.weights[2], -b.weights[3]};
+    row.s = coef.damping * b.damping + coef.stiffness * b.stiffness;
+    for (int a = 0; a < 5; ++a) {
+      f[row.nodes[a]] += row.c[a] * force;
+      if (want_kv) kv[row.nodes[a]] += (row.c[a] * b.stiffness) * rel;
+      inv_diag_[row.nodes[a]].diagonal().array() += row.s * row.c[a] * row.c[a];
+    }
+  }
+
+  for (std::size_t i = 0; i < n; ++i) {
+    if (fixed_[i]) {
+      inv_diag_[i].setZero();
+      if (want_kv) kv[i].setZero();
+      continue;
+    }
+    Eigen::Matrix3d& m = inv_diag_[i];
+    m.diagonal().array() += mass_[i];
+    m(1, 0) = m(0, 1);
+    m(2, 0) = m(0, 2);
+    m(2, 1) = m(1, 2);
+    // Positive definite whenever the node has mass (the builder guarantees it for free nodes).
+    m = m.inverse().eval();
+  }
+}
+
+void LinearisedSystem::apply(std::span<const Eigen::Vector3d> p,
+                             std::span<Eigen::Vector3d> y) const {
+  for (std::size_t i = 0; i < y.size(); ++i) y[i] = mass_[i] * p[i];
+  for (const DistanceRow& r : distance_) {
+    const Eigen::Vector3d dp = p[r.j] - p[r.i];
+    const double t = r.n.dot(dp);
+    // alpha n n^T dp + curvature (I - n n^T) dp
+    const Eigen::Vector3d out = ((r.alpha - r.curvature) * t) * r.n + r.curvature * dp;
+    y[r.j] += out;
+    y[r.i] -= out;
+  }
+  for (const Row<3>& r : area_) {
+    const double s =
+        r.g[0].dot(p[r.nodes[0]]) + r.g[1].dot(p[r.nodes[1]]) + r.g[2].dot(p[r.nodes[2]]);
+    for (int a = 0; a < 3; ++a) y[r.nodes[a]] += s * r.g[a];
+  }
+  for (const VolumeRow& r : volume_) {
+    // sum_a g_a . p_a with g_0 = -(g_1 + g_2 + g_3): sum_{a>0} g_a . (p_a - p_0).
+    const Eigen::Vector3d& p0 = p[r.nodes[0]];
+    const double s = r.g[0].dot(p[r.nodes[1]] - p0) + r.g[1].dot(p[r.nodes[2]] - p0) +
+                     r.g[2].dot(p[r.nodes[3]] - p0);
+    const Eigen::Vector3d o1 = s * r.g[0], o2 = s * r.g[1], o3 = s * r.g[2];
+    y[r.nodes[0]] -= o1 + o2 + o3;
+    y[r.nodes[1]] += o1;
+    y[r.nodes[2]] += o2;
+    y[r.nodes[3]] += o3;
+  }
+  for (const BindingRow& r : bindings_) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    for (int a = 0; a < 5; ++a) d += r.c[a] * p[r.nodes[a]];
+    d *= r.s;
+    for (int a = 0; a < 5; ++a) y[r.nodes[a]] += r.c[a] * d;
+  }
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    if (fixed_[i]) y[i].setZero();
+  }
+}
+
+void LinearisedSystem::gershgorin_rows(std::span<const double> w, std::span<double> row) const {
+  for (std::size_t i = 0; i < row.size(); ++i) row[i] = mass_[i] * w[i] * w[i];
+  for (const DistanceRow& r : distance_) {
+    // All four blocks are +-(alpha n n^T + curvature (I - n n^T)): norm max(alpha, curvature).
+    const double b = std::max(r.alpha, r.curvature);
+    const double s = w[r.i] + w[r.j];
+    row[r.i] += b * w[r.i] * s;
+    row[r.j] += b * w[r.j] * s;
+  }
+  auto rank_one = [&](const auto& r) {
+    double sum = 0;
+    for (std::size_t a = 0; a < r.nodes.size(); ++a) sum += r.g[a].norm() * w[r.nodes[a]];
+    for (std::size_t a = 0; a < r.nodes.size(); ++a) {
+      row[r.nodes[a]] += r.g[a].norm() * w[r.nodes[a]] * sum;
+    }
+  };
+  for (const auto& r : area_) rank_one(r);
+  for (const VolumeRow& vr : volume_) {
+    Row<4> r;
+    r.nodes = vr.nodes;
+    r.g = {-(vr.g[0] + vr.g[1] + vr.g[2]), vr.g[0], vr.g[1], vr.g[2]};
+    rank_one(r);
+  }
+  for (const BindingRow& r : bindings_) {
+    double sum = 0;
+    for (int a = 0; a < 5; ++a) sum += std::abs(r.c[a]) * w[r.nodes[a]];
+    for (int a = 0; a < 5; ++a) row[r.nodes[a]] += r.s * std::abs(r.c[a]) * w[r.nodes[a]] * sum;
+  }
+}
+
+}  // namespace hvss::tissue

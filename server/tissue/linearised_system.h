@@ -1,0 +1,90 @@
+#pragma once
+// The linear system of the linearised backward Euler step (Baraff & Witkin 1998, Eq. 6):
+//   (M + h D + h^2 K) dv = h (f + h (df/dx) v) = h (f - h K v),
+// kept matrix-free. K = -df/dx is the positive semi-definite Gauss-Newton stiffness
+// sum_c k_c grad C_c grad C_c^T, plus the curvature term k C d2C of stretched edges (its PSD part;
+// the curvature of area and volume constraints is indefinite and dropped), plus the exact k J^T J
+// of bindings; D = -df/dv = sum_c k_d,c grad C_c grad C_c^T is exact. Fixed nodes are removed
+// from the system: their rows and columns are zero (the "filter" of Baraff & Witkin, Sec. 5.3);
+// the caller keeps their entries of the iterate at zero.
+//
+// linearise() is one pass over all constraints that computes the forces, K v for the right-hand
+// side, the block diagonal (block-Jacobi preconditioner) and a compact cache of each
+// constraint's nodes and gradient scaled by sqrt(c_d k_d + c_k k), so that every CG product is a
+// single stream over that cache. Matrix-free against an assembled 3x3 block-sparse matrix with a
+// fixed pattern (bench/tissue/assembled_system.h): on the kidney the assembled product is faster
+// per iteration but its assembly costs more than a whole CG solve's worth of products at the
+// iteration counts seen (docs/PERFORMANCE_TISSUE.md).
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "server/tissue/constraint_set.h"
+
+namespace hvss::tissue {
+
+// A = mass M + damping D + stiffness K, e.g. {1, h, h^2} for the Euler step, {0, 0, 1} for K.
+struct SystemCoefficients {
+  double mass;
+  double damping;
+  double stiffness;
+};
+
+class LinearisedSystem {
+ public:
+  // At state (x, v): f += internal forces (as ConstraintSet::add_forces); kv = K v unless empty;
+  // caches A = coef.mass M + coef.damping D + coef.stiffness K.
+  void linearise(const ConstraintSet& cs, std::span<const Eigen::Vector3d> x,
+                 std::span<const Eigen::Vector3d> v, std::span<const double> mass,
+                 std::span<const std::uint8_t> fixed, SystemCoefficients coef,
+                 std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv);
+
+  // y = A p; rows of fixed nodes are zero.
+  void apply(std::span<const Eigen::Vector3d> p, std::span<Eigen::Vector3d> y) const;
+
+  // Inverse of each 3x3 diagonal block of A (zero for fixed nodes).
+  std::span<const Eigen::Matrix3d> inverse_block_diagonal() const { return inv_diag_; }
+
+  // Gershgorin row sums of W A W with W = diag(w): row_i = sum_j |A_ij| w_i w_j (block 2-norms
+  // bounded by their rank-one structure), for the explicit stability bound.
+  void gershgorin_rows(std::span<const double> w, std::span<double> row) const;
+
+ private:
+  struct DistanceRow {
+    mesh::Index i, j;
+    Eigen::Vector3d n;  // unit direction i -> j
+    double alpha;       // (c_d k_d + c_k k) / L0^2: the n n^T part
+    double curvature;   // c_k k C / (L L0) for stretched edges: the (I - n n^T) part
+  };
+  template <std::size_t N>
+  struct Row {
+    std::array<mesh::Index, N> nodes;
+    std::array<Eigen::Vector3d, N> g;  // sqrt(c_d k_d + c_k k) grad C
+  };
+  // A tetrahedron's gradients sum to zero: g_0 = -(g_1 + g_2 + g_3) is not stored, which makes
+  // the row 88 instead of 112 bytes (the product streams these rows).
+  struct VolumeRow {
+    std::array<mesh::Index, 4> nodes;
+    std::array<Eigen::Vector3d, 3> g;  // scaled gradients of nodes 1..3
+  };
+  struct BindingRow {
+    std::array<mesh::Index, 5> nodes;  // node, tet nodes
+    std::array<double, 5> c;           // 1, -w_0..-w_3
+    double s;                          // c_d k_d + c_k k
+  };
+
+  std::vector<DistanceRow> distance_;
+  std::vector<Row<3>> area_;
+  std::vector<VolumeRow> volume_;
+  std::vector<Row<4>> scratch_volume_;  // full rows, before compaction
+  std::vector<BindingRow> bindings_;
+  std::vector<double> mass_;  // coef.mass * m
+  std::vector<std::uint8_t> fixed_;
+  std::vector<Eigen::Matrix3d> inv_diag_;
+};
+
+}  // namespace hvss::tissue
