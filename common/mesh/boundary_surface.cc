@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <numeric>
 #include <string>
+#include <tuple>
+#include <utility>
 
 namespace hvss::mesh {
 namespace {
@@ -11,19 +13,27 @@ namespace {
 // Faces of tet (0,1,2,3), each listed with the vertex opposite to it.
 constexpr int kFaces[4][4] = {{1, 2, 3, 0}, {0, 2, 3, 1}, {0, 1, 3, 2}, {0, 1, 2, 3}};
 
-struct FaceRecord {
-  std::array<Index, 3> key;  // sorted vertex indices
-  std::int32_t tet;
-  std::int8_t face;
-  bool operator<(const FaceRecord& o) const { return key < o.key; }
+// Items grouped by a small integer key (a vertex index) with one counting sort: the items of key
+// k are order[start[k] .. start[k + 1]). Linear time, where a comparison sort of 4T faces was the
+// bottleneck; the small per-vertex groups are then cheap to sort.
+struct Buckets {
+  std::vector<std::uint32_t> start;
+  std::vector<std::uint32_t> order;
 };
 
-struct EdgeRecord {
-  std::uint64_t key;  // (min << 32) | max
-  std::int32_t triangle;
-  bool forward;  // the triangle walks the edge min -> max
-  bool operator<(const EdgeRecord& o) const { return key < o.key; }
-};
+template <class KeyOf>
+Buckets bucket_by(std::size_t keys, std::size_t n, KeyOf key_of) {
+  Buckets b;
+  b.start.assign(keys + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++b.start[static_cast<std::size_t>(key_of(i)) + 1];
+  std::partial_sum(b.start.begin(), b.start.end(), b.start.begin());
+  std::vector<std::uint32_t> fill(b.start.begin(), b.start.end() - 1);
+  b.order.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    b.order[fill[static_cast<std::size_t>(key_of(i))]++] = static_cast<std::uint32_t>(i);
+  }
+  return b;
+}
 
 class UnionFind {
  public:
@@ -45,52 +55,59 @@ class UnionFind {
 BoundarySurface extract_boundary(const TetMesh& mesh) {
   BoundarySurface out;
 
-  // Sorting the 4T face keys groups shared faces; unlike a hash map the result (and so the
-  // triangle order) is deterministic, and it is as fast for 20k tets (about a millisecond).
-  std::vector<FaceRecord> faces;
-  faces.reserve(mesh.tets.size() * 4);
+  // Shared faces are found among the faces with the same smallest vertex.
+  const std::size_t vertex_count = mesh.points.size();
+  const std::size_t face_count = mesh.tets.size() * 4;
+  std::vector<std::array<Index, 3>> keys(face_count);
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
     for (int f = 0; f < 4; ++f) {
-      std::array<Index, 3> key = {mesh.tets[t][kFaces[f][0]], mesh.tets[t][kFaces[f][1]],
-                                  mesh.tets[t][kFaces[f][2]]};
+      auto& key = keys[4 * t + static_cast<std::size_t>(f)];
+      key = {mesh.tets[t][kFaces[f][0]], mesh.tets[t][kFaces[f][1]], mesh.tets[t][kFaces[f][2]]};
       std::sort(key.begin(), key.end());
-      faces.push_back({key, static_cast<std::int32_t>(t), static_cast<std::int8_t>(f)});
     }
   }
-  std::sort(faces.begin(), faces.end());
+  const Buckets by_first =
+      bucket_by(vertex_count, face_count, [&](std::size_t i) { return keys[i][0]; });
   std::size_t overshared_faces = 0;
-  for (std::size_t i = 0; i < faces.size();) {
-    std::size_t j = i + 1;
-    while (j < faces.size() && faces[j].key == faces[i].key) ++j;
-    if (j - i == 1) {
-      const Tet& tet = mesh.tets[static_cast<std::size_t>(faces[i].tet)];
-      const int* f = kFaces[faces[i].face];
-      Triangle tri = {tet[f[0]], tet[f[1]], tet[f[2]]};
-      // Outward means the opposite vertex lies behind the triangle's plane.
-      const auto& p = mesh.points;
-      if (signed_volume(p[tri[0]], p[tri[1]], p[tri[2]], p[tet[f[3]]]) > 0) {
-        std::swap(tri[1], tri[2]);
+  std::vector<std::uint32_t> group;
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    group.assign(by_first.order.begin() + by_first.start[v],
+                 by_first.order.begin() + by_first.start[v + 1]);
+    // Ties broken by face id keep the output independent of std::sort's internals.
+    std::sort(group.begin(), group.end(), [&](std::uint32_t x, std::uint32_t y) {
+      return std::tie(keys[x][1], keys[x][2], x) < std::tie(keys[y][1], keys[y][2], y);
+    });
+    for (std::size_t i = 0; i < group.size();) {
+      std::size_t j = i + 1;
+      while (j < group.size() && keys[group[j]] == keys[group[i]]) ++j;
+      if (j - i == 1) {
+        const Tet& tet = mesh.tets[group[i] / 4];
+        const int* f = kFaces[group[i] % 4];
+        Triangle tri = {tet[f[0]], tet[f[1]], tet[f[2]]};
+        // Outward means the opposite vertex lies behind the triangle's plane.
+        const auto& p = mesh.points;
+        if (signed_volume(p[tri[0]], p[tri[1]], p[tri[2]], p[tet[f[3]]]) > 0) {
+          std::swap(tri[1], tri[2]);
+        }
+        out.triangles.push_back(tri);
+      } else if (j - i > 2) {
+        ++overshared_faces;
       }
-      out.triangles.push_back(tri);
-    } else if (j - i > 2) {
-      ++overshared_faces;
+      i = j;
     }
-    i = j;
   }
 
   // Edge use counts give closed / edge-manifold; corner fans give vertex-manifold.
   const std::size_t n = out.triangles.size();
-  std::vector<EdgeRecord> edges;
-  edges.reserve(3 * n);
-  for (std::size_t t = 0; t < n; ++t) {
-    for (int k = 0; k < 3; ++k) {
-      const auto a = static_cast<std::uint32_t>(out.triangles[t][k]);
-      const auto b = static_cast<std::uint32_t>(out.triangles[t][(k + 1) % 3]);
-      const std::uint64_t key = (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b);
-      edges.push_back({key, static_cast<std::int32_t>(t), a < b});
-    }
-  }
-  std::sort(edges.begin(), edges.end());
+  // Edge e = 3 t + k runs from corner k to corner k + 1 of triangle t.
+  auto edge_ends = [&](std::size_t e) {
+    const Triangle& tri = out.triangles[e / 3];
+    const Index a = tri[e % 3];
+    const Index b = tri[(e + 1) % 3];
+    return std::pair{std::min(a, b), std::max(a, b)};
+  };
+  const Buckets by_low =
+      bucket_by(vertex_count, 3 * n, [&](std::size_t e) { return edge_ends(e).first; });
 
   // Corner (t, k) is vertex k of triangle t. Two triangles sharing a manifold edge join the
   // corners at both its ends, so each vertex's corners form one set per fan around it.
@@ -104,46 +121,47 @@ BoundarySurface extract_boundary(const TetMesh& mesh) {
   std::size_t open_edges = 0;
   std::size_t overshared_edges = 0;
   std::size_t misoriented_edges = 0;
-  for (std::size_t i = 0; i < edges.size();) {
-    std::size_t j = i + 1;
-    while (j < edges.size() && edges[j].key == edges[i].key) ++j;
-    const std::size_t uses = j - i;
-    for (std::size_t k = i + 1; k < j; ++k) {
-      pieces.unite(static_cast<std::size_t>(edges[i].triangle),
-                   static_cast<std::size_t>(edges[k].triangle));
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    group.assign(by_low.order.begin() + by_low.start[v],
+                 by_low.order.begin() + by_low.start[v + 1]);
+    std::sort(group.begin(), group.end(), [&](std::uint32_t x, std::uint32_t y) {
+      return std::pair{edge_ends(x).second, x} < std::pair{edge_ends(y).second, y};
+    });
+    for (std::size_t i = 0; i < group.size();) {
+      const auto [a, b] = edge_ends(group[i]);
+      std::size_t j = i + 1;
+      while (j < group.size() && edge_ends(group[j]).second == b) ++j;
+      const std::size_t uses = j - i;
+      for (std::size_t k = i + 1; k < j; ++k) pieces.unite(group[i] / 3, group[k] / 3);
+      if (uses == 1) {
+        ++open_edges;
+      } else if (uses > 2) {
+        ++overshared_edges;
+      } else {
+        const std::size_t t0 = group[i] / 3;
+        const std::size_t t1 = group[i + 1] / 3;
+        // Consistent orientation walks a shared edge in opposite directions.
+        const bool forward0 = out.triangles[t0][group[i] % 3] == a;
+        const bool forward1 = out.triangles[t1][group[i + 1] % 3] == a;
+        if (forward0 == forward1) ++misoriented_edges;
+        corners.unite(corner_of(t0, a), corner_of(t1, a));
+        corners.unite(corner_of(t0, b), corner_of(t1, b));
+      }
+      i = j;
     }
-    if (uses == 1) {
-      ++open_edges;
-    } else if (uses > 2) {
-      ++overshared_edges;
-    } else {
-      const auto t0 = static_cast<std::size_t>(edges[i].triangle);
-      const auto t1 = static_cast<std::size_t>(edges[i + 1].triangle);
-      if (edges[i].forward == edges[i + 1].forward) ++misoriented_edges;
-      const auto a = static_cast<Index>(edges[i].key >> 32);
-      const auto b = static_cast<Index>(edges[i].key & 0xffffffffu);
-      corners.unite(corner_of(t0, a), corner_of(t1, a));
-      corners.unite(corner_of(t0, b), corner_of(t1, b));
-    }
-    i = j;
   }
 
-  // Count fans per vertex: distinct corner sets sharing one vertex.
-  std::vector<std::pair<Index, std::size_t>> vertex_fans;
-  vertex_fans.reserve(3 * n);
-  for (std::size_t t = 0; t < n; ++t) {
-    for (std::size_t k = 0; k < 3; ++k) {
-      vertex_fans.emplace_back(out.triangles[t][k], corners.find(3 * t + k));
-    }
-  }
-  std::sort(vertex_fans.begin(), vertex_fans.end());
-  vertex_fans.erase(std::unique(vertex_fans.begin(), vertex_fans.end()), vertex_fans.end());
+  // A vertex is pinched when its corners fall into more than one fan.
+  const Buckets by_vertex =
+      bucket_by(vertex_count, 3 * n, [&](std::size_t c) { return out.triangles[c / 3][c % 3]; });
   std::size_t pinched_vertices = 0;
-  for (std::size_t i = 1; i < vertex_fans.size(); ++i) {
-    // Count each pinched vertex once, at its second fan.
-    if (vertex_fans[i].first == vertex_fans[i - 1].first &&
-        (i < 2 || vertex_fans[i - 2].first != vertex_fans[i].first)) {
-      ++pinched_vertices;
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    const auto first = by_vertex.start[v];
+    for (auto c = first + 1; c < by_vertex.start[v + 1]; ++c) {
+      if (corners.find(by_vertex.order[c]) != corners.find(by_vertex.order[first])) {
+        ++pinched_vertices;
+        break;
+      }
     }
   }
 
