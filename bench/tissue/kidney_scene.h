@@ -2,7 +2,7 @@
 // The benchmark scene: a kidney-sized box (110 x 60 x 30 mm, 20 x 11 x 6 cells of 5 tetrahedra:
 // 1764 points / 6600 tets, close to the paper's 1922 / 6538) with a 20 mm tumour cube
 // (5 x 5 x 5 cells: 216 points / 625 tets, paper 206 / 583) embedded under its top face and
-// bound to it node by node, a fixed patch on the bottom face (the hilum), gravity, and a
+// bound to it node by node, its bottom face fixed (lying on its support), gravity, and a
 // smoothly varying tool force on a few top-surface nodes. Until the real kidney mesh
 // (scenes/meshes/kidney.msh) exists this stands in for it.
 
@@ -35,7 +35,7 @@ inline KidneyScene make_kidney_scene(double damping_s) {
   BodySpec& kidney = s.bodies[0];
   for (std::size_t i = 0; i < kidney.mesh.points.size(); ++i) {
     const Eigen::Vector3d& p = kidney.mesh.points[i];
-    if (p.z() < 1e-9 && p.x() > 0.04 && p.x() < 0.07 && p.y() > 0.02 && p.y() < 0.04) {
+    if (p.z() < 1e-9) {
       kidney.fixed_nodes.push_back(static_cast<mesh::Index>(i));
     }
     if (p.z() > 0.03 - 1e-9 && (p - Eigen::Vector3d(0.03, 0.03, 0.03)).norm() < 0.006) {

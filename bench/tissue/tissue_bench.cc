@@ -259,6 +259,49 @@ void BM_ExplicitLimit(benchmark::State& state) {
 }
 BENCHMARK(BM_ExplicitLimit)->Arg(10)->Arg(0)->Iterations(1)->Unit(benchmark::kSecond);
 
+// Accuracy of the usable settings on the loaded scene over 1 s: the largest node distance from a
+// reference trajectory, against the largest displacement from rest. arg = CG tolerance exponent;
+// reference: the same implicit Euler solved to 1e-10 ("cg_error_mm"), and Verlet at half the
+// Gershgorin bound ("vs_verlet_mm", the implicit integrator's own error incl. its damping).
+void BM_Accuracy(benchmark::State& state) {
+  const KidneyScene s = make_kidney_scene(kDamping);
+  auto positions_after = [&](IntegratorKind kind, double dt, double tol) {
+    MassPointModel m = make_model(s, kind);
+    ImplicitSolverOptions o;
+    o.cg_tolerance = tol;
+    o.cg_max_iterations = 2000;
+    m.set_solver_options(o);
+    if (kind == IntegratorKind::verlet)
+      dt = 1.0 / std::ceil(1.0 / (0.5 * m.explicit_step_limit_bound()));
+    double t = 0;
+    std::vector<std::vector<Eigen::Vector3d>> samples;
+    for (int k = 0; k < 10; ++k) {
+      run(m, s, t, dt, 0.1);
+      samples.emplace_back(m.positions().begin(), m.positions().end());
+    }
+    return std::pair(samples, std::vector<Eigen::Vector3d>(m.rest_positions().begin(),
+                                                           m.rest_positions().end()));
+  };
+  const double tol = std::pow(10.0, -static_cast<double>(state.range(0)));
+  double cg_error = 0, verlet_error = 0, displacement = 0;
+  for (auto _ : state) {
+    const auto [test, rest] = positions_after(IntegratorKind::implicit_euler, 2e-3, tol);
+    const auto [ref, rest2] = positions_after(IntegratorKind::implicit_euler, 2e-3, 1e-10);
+    const auto [verlet, rest3] = positions_after(IntegratorKind::verlet, 0, 0);
+    for (std::size_t k = 0; k < test.size(); ++k) {
+      for (std::size_t i = 0; i < rest.size(); ++i) {
+        cg_error = std::max(cg_error, (test[k][i] - ref[k][i]).norm());
+        verlet_error = std::max(verlet_error, (test[k][i] - verlet[k][i]).norm());
+        displacement = std::max(displacement, (verlet[k][i] - rest[i]).norm());
+      }
+    }
+  }
+  state.counters["cg_error_mm"] = cg_error * 1e3;
+  state.counters["vs_verlet_mm"] = verlet_error * 1e3;
+  state.counters["max_displacement_mm"] = displacement * 1e3;
+}
+BENCHMARK(BM_Accuracy)->Arg(2)->Arg(3)->Iterations(1)->Unit(benchmark::kSecond);
+
 }  // namespace
 }  // namespace hvss::tissue::bench
 
