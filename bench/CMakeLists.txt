@@ -1,3 +1,4 @@
 # benchmarks
 add_subdirectory(collision)
 add_subdirectory(tissue)
+add_subdirectory(pipeline)

@@ -13,10 +13,11 @@ namespace hvss::stats {
 inline double percentile(std::span<const double> samples, double q) {
   if (samples.empty()) return 0;
   std::vector<double> sorted(samples.begin(), samples.end());
-  const auto rank = static_cast<std::size_t>(
-      std::clamp(std::ceil(q * static_cast<double>(sorted.size())) - 1, 0.0,
-                 static_cast<double>(sorted.size() - 1)));
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(rank), sorted.end());
+  const auto rank =
+      static_cast<std::size_t>(std::clamp(std::ceil(q * static_cast<double>(sorted.size())) - 1,
+                                          0.0, static_cast<double>(sorted.size() - 1)));
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(rank),
+                   sorted.end());
   return sorted[rank];
 }
 

@@ -1,1 +1,2 @@
-# server/app
+add_executable(hvss-server main.cc)
+target_link_libraries(hvss-server PRIVATE hvss_loop hvss_cli nlohmann_json::nlohmann_json)

@@ -28,7 +28,8 @@ PreprocessingResult preprocess(const CollisionWorld& world, const Eigen::Vector3
       return out;
     }
   }
-  const auto found = backtrack(previous, colliding, is_inside, settings.step_amount, settings.epsilon);
+  const auto found =
+      backtrack(previous, colliding, is_inside, settings.step_amount, settings.epsilon);
   out.first_contact = found.position;
   out.backtrack_steps = found.steps;
   return out;

@@ -20,7 +20,7 @@ struct PreprocessingSettings {
 };
 
 struct PreprocessingResult {
-  std::vector<Contact> contacts;                // at the tool's current position
+  std::vector<Contact> contacts;                 // at the tool's current position
   std::optional<Eigen::Vector3d> first_contact;  // when this motion entered contact
   bool tunnelled = false;  // the motion crossed tissue that both end points miss
   int backtrack_steps = 0;

@@ -57,7 +57,8 @@ class Validator {
       auto& o = *s.mutable_objects(i);
       const std::string path = "objects[" + std::to_string(i) + "]";
       object(o, path);
-      if (!names.insert(o.name()).second) fail(path + ".name", "duplicate object name '" + o.name() + "'");
+      if (!names.insert(o.name()).second)
+        fail(path + ".name", "duplicate object name '" + o.name() + "'");
     }
     for (int i = 0; i < s.objects_size(); ++i) {
       const auto& o = s.objects(i);
@@ -111,7 +112,8 @@ class Validator {
     std::filesystem::path p(name);
     if (p.is_relative()) p = base_dir_ / p;
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(p, ec)) fail(field, "mesh file '" + p.string() + "' not found");
+    if (!std::filesystem::is_regular_file(p, ec))
+      fail(field, "mesh file '" + p.string() + "' not found");
     return std::filesystem::weakly_canonical(p).string();
   }
 
@@ -132,7 +134,8 @@ class Validator {
       }
     }
     non_negative(o.bind_distance(), path + ".bind_distance");
-    if (!o.bound_to().empty()) positive(o.bind_stiffness_n_per_m(), path + ".bind_stiffness_n_per_m");
+    if (!o.bound_to().empty())
+      positive(o.bind_stiffness_n_per_m(), path + ".bind_stiffness_n_per_m");
   }
 
   void material(v1::MassPointMaterial& m, const std::string& path) const {
@@ -153,7 +156,8 @@ class Validator {
 
   void tool(v1::Tool& t, const std::set<std::string>& object_names) const {
     if (t.name().empty()) t.set_name("tool");
-    if (object_names.contains(t.name())) fail("tool.name", "'" + t.name() + "' is also an object's name");
+    if (object_names.contains(t.name()))
+      fail("tool.name", "'" + t.name() + "' is also an object's name");
     t.set_mesh(mesh_file(t.mesh(), "tool.mesh"));
     if (!t.has_mesh_scale()) t.set_mesh_scale(1.0);
     positive(t.mesh_scale(), "tool.mesh_scale");
@@ -173,7 +177,8 @@ class Validator {
   void backtracking(v1::Backtracking& b) const {
     if (b.step_amount() == 0) b.set_step_amount(10);
     if (b.step_amount() < 1 || b.step_amount() > 60) {
-      fail("backtracking.step_amount", "must be in [1, 60] (got " + std::to_string(b.step_amount()) + ")");
+      fail("backtracking.step_amount",
+           "must be in [1, 60] (got " + std::to_string(b.step_amount()) + ")");
     }
     if (b.epsilon() == 0) b.set_epsilon(1e-4);
     finite(b.epsilon(), "backtracking.epsilon");
@@ -213,8 +218,9 @@ v1::Scene parse_scene(std::string_view text, std::string_view source_name,
   FirstError errors;
   parser.RecordErrorsTo(&errors);  // unknown fields are errors: the parser's default
   if (!parser.ParseFromString(std::string(text), &scene)) {
-    std::string message = std::string(source_name) + ":" +
-                          (errors.message().empty() ? std::string(" cannot parse") : errors.message());
+    std::string message =
+        std::string(source_name) + ":" +
+        (errors.message().empty() ? std::string(" cannot parse") : errors.message());
     if (errors.line() >= 0) message += " (line: '" + line_of(text, errors.line()) + "')";
     throw SceneError(message);
   }

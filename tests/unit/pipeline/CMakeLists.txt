@@ -1,1 +1,3 @@
-# tests/unit/pipeline
+hvss_add_test(NAME pipeline_test
+  SOURCES trajectory_test.cc penalty_contact_test.cc
+  LIBS hvss_loop GTest::gmock LABELS unit)

@@ -18,8 +18,8 @@ using testing::HasSubstr;
 class SceneLoaderTest : public testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("hvss_scene_test_" + std::to_string(::getpid()));
+    dir_ =
+        std::filesystem::temp_directory_path() / ("hvss_scene_test_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir_);
     std::ofstream(dir_ / "a.msh") << "placeholder: only existence is checked here\n";
   }
@@ -32,7 +32,10 @@ class SceneLoaderTest : public testing::Test {
         name: "kidney"
         mesh: "a.msh"
         material { density_kg_m3: 1050 youngs_modulus_pa: 1e4 poisson_ratio: 0.45 damping_s: 0.01 }
-        fixed_regions { min { x: 0 y: 0 z: 0 } max { x: 1 y: 1 z: 1 } }
+        fixed_regions {
+          min { x: 0 y: 0 z: 0 }
+          max { x: 1 y: 1 z: 1 }
+        }
       }
       objects {
         name: "tumour"
@@ -42,13 +45,23 @@ class SceneLoaderTest : public testing::Test {
         bind_distance: 0.001
         bind_stiffness_n_per_m: 200
       }
-      tool { name: "tool" mesh: "a.msh" radius: 0.005 start { z: 0.05 } }
-      methods { deformation: DEFORMATION_PENALTY force: FORCE_PENALTY penalty_stiffness_n_per_m: 300 }
+      tool {
+        name: "tool"
+        mesh: "a.msh"
+        radius: 0.005
+        start { z: 0.05 }
+      }
+      methods {
+        deformation: DEFORMATION_PENALTY
+        force: FORCE_PENALTY
+        penalty_stiffness_n_per_m: 300
+      }
       timing { server_rate_hz: 500 tissue_dt_s: 0.001 }
     )pb";
   }
 
-  // Replaces the first occurrence of `from` in the valid scene and expects an error containing `what`.
+  // Replaces the first occurrence of `from` in the valid scene and expects an error containing
+  // `what`.
   void expect_error(const std::string& from, const std::string& to, const std::string& what) {
     std::string text = valid();
     const auto at = text.find(from);
@@ -105,29 +118,37 @@ TEST_F(SceneLoaderTest, MissingMeshFile) {
 }
 
 TEST_F(SceneLoaderTest, OutOfRangeValues) {
-  expect_error("density_kg_m3: 1050", "density_kg_m3: 0", "objects[0].material.density_kg_m3: must be > 0");
-  expect_error("youngs_modulus_pa: 1e4", "youngs_modulus_pa: -5", "objects[0].material.youngs_modulus_pa");
+  expect_error("density_kg_m3: 1050", "density_kg_m3: 0",
+               "objects[0].material.density_kg_m3: must be > 0");
+  expect_error("youngs_modulus_pa: 1e4", "youngs_modulus_pa: -5",
+               "objects[0].material.youngs_modulus_pa");
   expect_error("poisson_ratio: 0.45", "poisson_ratio: 0.5", "poisson_ratio: must be in [0, 0.5)");
   expect_error("tissue_dt_s: 0.001", "tissue_dt_s: 0", "timing.tissue_dt_s: must be > 0");
   expect_error("tissue_dt_s: 0.001", "tissue_dt_s: -0.001", "timing.tissue_dt_s");
   expect_error("tissue_dt_s: 0.001", "tissue_dt_s: 0.0007", "whole multiple");
-  expect_error("server_rate_hz: 500", "server_rate_hz: 100", "timing.server_rate_hz: must be >= 250");
+  expect_error("server_rate_hz: 500", "server_rate_hz: 100",
+               "timing.server_rate_hz: must be >= 250");
   expect_error("radius: 0.005", "radius: 0", "tool.radius: must be > 0");
-  expect_error("penalty_stiffness_n_per_m: 300", "penalty_stiffness_n_per_m: -1", "methods.penalty_stiffness_n_per_m");
-  expect_error("bind_stiffness_n_per_m: 200", "bind_stiffness_n_per_m: 0", "objects[1].bind_stiffness_n_per_m");
+  expect_error("penalty_stiffness_n_per_m: 300", "penalty_stiffness_n_per_m: -1",
+               "methods.penalty_stiffness_n_per_m");
+  expect_error("bind_stiffness_n_per_m: 200", "bind_stiffness_n_per_m: 0",
+               "objects[1].bind_stiffness_n_per_m");
   expect_error("radius: 0.005", "radius: inf", "tool.radius: must be a finite number");
   expect_error("radius: 0.005", "radius: nan", "tool.radius: must be a finite number");
 }
 
 TEST_F(SceneLoaderTest, InconsistentReferences) {
-  expect_error("bound_to: \"kidney\"", "bound_to: \"liver\"", "objects[1].bound_to: no object named 'liver'");
+  expect_error("bound_to: \"kidney\"", "bound_to: \"liver\"",
+               "objects[1].bound_to: no object named 'liver'");
   expect_error("bound_to: \"kidney\"", "bound_to: \"tumour\"", "bound to itself");
   expect_error("name: \"tumour\"", "name: \"kidney\"", "objects[1].name: duplicate");
-  expect_error("max { x: 1 y: 1 z: 1 }", "max { x: -1 y: 1 z: 1 }", "fixed_regions[0]: min must not exceed max");
+  expect_error("max { x: 1 y: 1 z: 1 }", "max { x: -1 y: 1 z: 1 }",
+               "fixed_regions[0]: min must not exceed max");
 }
 
 TEST_F(SceneLoaderTest, MissingPartsAreNamed) {
-  expect_error("tool { name: \"tool\" mesh: \"a.msh\" radius: 0.005 start { z: 0.05 } }", "", "tool: a scene needs a tool");
+  expect_error("tool { name: \"tool\" mesh: \"a.msh\" radius: 0.005 start { z: 0.05 } }", "",
+               "tool: a scene needs a tool");
 }
 
 TEST(SceneLoaderFile, MissingSceneFile) {

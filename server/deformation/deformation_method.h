@@ -1,0 +1,20 @@
+#pragma once
+// The deformation step (paper, Sec. II-B): turns this step's contacts into a change of the tissue
+// model — forces (penalty), moved points (contact surface) or springs (insert spring).
+
+#include "server/deformation/contact_frame.h"
+#include "server/tissue/mass_point_model.h"
+
+#include <string_view>
+
+namespace hvss::deformation {
+
+class DeformationMethod {
+ public:
+  virtual ~DeformationMethod() = default;
+  virtual std::string_view name() const = 0;
+  // Called once per server step, before the tissue sub-steps.
+  virtual void apply(const ContactFrame& frame, tissue::MassPointModel& model) = 0;
+};
+
+}  // namespace hvss::deformation

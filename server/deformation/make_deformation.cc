@@ -1,0 +1,21 @@
+#include "server/deformation/make_deformation.h"
+
+#include "server/deformation/penalty_deformation.h"
+
+namespace hvss::deformation {
+
+std::unique_ptr<DeformationMethod> make_deformation(const v1::Methods& methods) {
+  switch (methods.deformation()) {
+    case v1::DEFORMATION_PENALTY:
+      return std::make_unique<PenaltyDeformation>(methods.penalty_stiffness_n_per_m());
+    case v1::DEFORMATION_CONTACT_SURFACE:
+      throw NotImplemented(
+          "deformation method 'contact_surface' is not implemented yet (issue #3)");
+    case v1::DEFORMATION_INSERT_SPRING:
+      throw NotImplemented("deformation method 'insert_spring' is not implemented yet (issue #3)");
+    default:
+      throw NotImplemented("unknown deformation method " + std::to_string(methods.deformation()));
+  }
+}
+
+}  // namespace hvss::deformation

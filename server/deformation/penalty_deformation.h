@@ -1,0 +1,19 @@
+#pragma once
+// Penalty-force deformation (Teschner et al. 2004, penalty response): the touched tissue nodes
+// receive the reaction of the penalty force as external forces for this server step.
+
+#include "server/deformation/deformation_method.h"
+
+namespace hvss::deformation {
+
+class PenaltyDeformation final : public DeformationMethod {
+ public:
+  explicit PenaltyDeformation(double stiffness) : stiffness_(stiffness) {}
+  std::string_view name() const override { return "penalty"; }
+  void apply(const ContactFrame& frame, tissue::MassPointModel& model) override;
+
+ private:
+  double stiffness_;
+};
+
+}  // namespace hvss::deformation

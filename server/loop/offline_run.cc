@@ -1,0 +1,61 @@
+#include "server/loop/offline_run.h"
+
+#include "common/stats/percentile.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <ctime>
+#include <vector>
+
+namespace hvss::loop {
+namespace {
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace
+
+OfflineSummary run_offline(Simulation& sim, const Trajectory& path, std::ostream* trace) {
+  OfflineSummary out;
+  if (trace) {
+    *trace << "time_s,tool_x_m,tool_y_m,tool_z_m,contact,force_x_n,force_y_n,force_z_n,"
+              "penetration_m,step_us\n";
+  }
+  const long steps = static_cast<long>(std::ceil(path.duration() / sim.period() - 1e-9));
+  std::vector<double> step_us;
+  step_us.reserve(static_cast<std::size_t>(steps));
+  const double cpu_start = thread_cpu_seconds();
+  for (long i = 0; i < steps; ++i) {
+    // The tool is where the path is at the end of this step.
+    const Eigen::Vector3d target = path.position(static_cast<double>(i + 1) * sim.period());
+    const auto t0 = std::chrono::steady_clock::now();
+    const StepResult r = sim.step(target);
+    const double us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    step_us.push_back(us);
+    out.peak_force_n = std::max(out.peak_force_n, r.force.norm());
+    out.max_penetration_m = std::max(out.max_penetration_m, r.penetration);
+    if (!r.finite) ++out.non_finite_steps;
+    if (trace) {
+      *trace << r.time << ',' << r.tool.x() << ',' << r.tool.y() << ',' << r.tool.z() << ','
+             << (r.contact ? 1 : 0) << ',' << r.force.x() << ',' << r.force.y() << ','
+             << r.force.z() << ',' << r.penetration << ',' << us << '\n';
+    }
+  }
+  out.cpu_ms = 1e3 * (thread_cpu_seconds() - cpu_start);
+  out.steps = steps;
+  out.sim_ms = 1e3 * sim.time();
+  out.realtime_factor = out.cpu_ms > 0 ? out.sim_ms / out.cpu_ms : 0;
+  out.step_us_median = stats::percentile(step_us, 0.5);
+  out.step_us_p99 = stats::percentile(step_us, 0.99);
+  if (out.non_finite_steps > 0) {
+    spdlog::error("{} steps produced a non-finite tissue state", out.non_finite_steps);
+  }
+  return out;
+}
+
+}  // namespace hvss::loop

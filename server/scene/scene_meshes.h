@@ -1,0 +1,30 @@
+#pragma once
+// The meshes of a validated scene, loaded, scaled to metres and with their boundary surfaces.
+// Enough for --describe; the simulation is built from it (simulation_builder.h).
+
+#include "common/mesh/boundary_surface.h"
+#include "common/mesh/mesh_loader.h"
+#include "hvss/v1/scene.pb.h"
+
+#include <string>
+#include <vector>
+
+namespace hvss::scene {
+
+struct MeshedObject {
+  std::string name;
+  mesh::TetMesh mesh;  // in metres
+  mesh::BoundarySurface surface;
+  mesh::LoadReport report;
+};
+
+struct SceneMeshes {
+  std::vector<MeshedObject> objects;  // in scene order
+  MeshedObject tool;
+};
+
+// Loads every mesh the scene names. Throws SceneError naming the object when a mesh fails to load
+// or its surface is not closed and manifold (collision and inside tests need a closed surface).
+SceneMeshes load_scene_meshes(const v1::Scene& scene);
+
+}  // namespace hvss::scene

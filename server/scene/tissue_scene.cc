@@ -1,0 +1,113 @@
+#include "server/scene/tissue_scene.h"
+
+#include "server/scene/binding_finder.h"
+#include "server/scene/scene_error.h"
+
+#include <spdlog/spdlog.h>
+
+namespace hvss::scene {
+namespace {
+
+tissue::Material material(const v1::MassPointMaterial& m) {
+  tissue::Material out;
+  out.density = m.density_kg_m3();
+  out.youngs_modulus = m.youngs_modulus_pa();
+  out.poisson_ratio = m.poisson_ratio();
+  out.damping_s = m.damping_s();
+  out.distance_scale = m.distance_scale();
+  out.area_scale = m.area_scale();
+  out.volume_scale = m.volume_scale();
+  return out;
+}
+
+bool inside(const v1::Box& box, const Eigen::Vector3d& p) {
+  return p.x() >= box.min().x() && p.x() <= box.max().x() && p.y() >= box.min().y() &&
+         p.y() <= box.max().y() && p.z() >= box.min().z() && p.z() <= box.max().z();
+}
+
+std::vector<mesh::Index> fixed_nodes(const v1::DeformableObject& object, const mesh::TetMesh& m) {
+  std::vector<mesh::Index> out;
+  for (mesh::Index i = 0; i < static_cast<mesh::Index>(m.points.size()); ++i) {
+    for (const auto& box : object.fixed_regions()) {
+      if (inside(box, m.points[i])) {
+        out.push_back(i);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+int index_of(const v1::Scene& scene, const std::string& name) {
+  for (int i = 0; i < scene.objects_size(); ++i) {
+    if (scene.objects(i).name() == name) return i;
+  }
+  return -1;
+}
+
+}  // namespace
+
+TissueScene build_tissue_scene(const v1::Scene& scene, const SceneMeshes& meshes) {
+  std::vector<tissue::BodySpec> bodies;
+  std::vector<tissue::Binding> bindings;
+  for (int i = 0; i < scene.objects_size(); ++i) {
+    const auto& object = scene.objects(i);
+    const auto& meshed = meshes.objects[i];
+    tissue::BodySpec body;
+    body.name = object.name();
+    body.mesh = meshed.mesh;
+    body.surface = meshed.surface.triangles;
+    body.material = material(object.material());
+    body.fixed_nodes = fixed_nodes(object, meshed.mesh);
+    if (!object.fixed_regions().empty() && body.fixed_nodes.empty()) {
+      throw SceneError("objects[" + std::to_string(i) + "].fixed_regions: no node of '" +
+                       object.name() + "' lies inside the fixed regions");
+    }
+    spdlog::info("{}: {} points, {} tetrahedra, {} surface triangles, {} fixed nodes", body.name,
+                 body.mesh.points.size(), body.mesh.tets.size(), body.surface.size(),
+                 body.fixed_nodes.size());
+    if (!object.bound_to().empty()) {
+      const int target = index_of(scene, object.bound_to());
+      auto found =
+          find_bindings(meshed.mesh, meshes.objects[target].mesh,
+                        {i, target, object.bind_distance(), object.bind_stiffness_n_per_m()});
+      if (found.empty()) {
+        throw SceneError("objects[" + std::to_string(i) + "].bound_to: no node of '" +
+                         object.name() + "' lies within bind_distance of '" + object.bound_to() +
+                         "'");
+      }
+      spdlog::info("{}: {} nodes bound to {}", object.name(), found.size(), object.bound_to());
+      bindings.insert(bindings.end(), found.begin(), found.end());
+    }
+    bodies.push_back(std::move(body));
+  }
+
+  const auto integrator = scene.integrator() == v1::VERLET ? tissue::IntegratorKind::verlet
+                                                           : tissue::IntegratorKind::implicit_euler;
+  TissueScene out{tissue::MassPointModel(std::move(bodies), std::move(bindings), integrator),
+                  collision::CollisionWorld(),
+                  {},
+                  {}};
+  const auto& g = scene.gravity();
+  out.model.set_gravity({g.x(), g.y(), g.z()});
+
+  for (int i = 0; i < scene.objects_size(); ++i) {
+    TissueSurface surface{scene.objects(i).name(), i, meshes.objects[i].surface.triangles};
+    const auto offset = static_cast<mesh::Index>(out.model.node_offset(i));
+    for (auto& t : surface.triangles) {
+      for (auto& v : t) v += offset;
+    }
+    const int id = out.world.add_surface(surface.object, out.model.positions(), surface.triangles);
+    if (id != static_cast<int>(out.surfaces.size())) {
+      throw std::logic_error("collision surface ids must be dense and in order");
+    }
+    out.surfaces.push_back(std::move(surface));
+  }
+
+  out.tool.radius = scene.tool().radius();
+  out.tool.start = {scene.tool().start().x(), scene.tool().start().y(), scene.tool().start().z()};
+  out.tool.mesh = meshes.tool.mesh;
+  return out;
+}
+
+}  // namespace hvss::scene
