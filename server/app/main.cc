@@ -117,7 +117,8 @@ int main(int argc, char** argv) {
       trace.open(trace_file);
       if (!trace) throw std::runtime_error(trace_file + ": cannot write trace");
     }
-    const auto s = hvss::loop::run_offline(sim, path, trace_file.empty() ? nullptr : &trace);
+    const auto s = hvss::loop::run_offline(
+        sim, path, trace_file.empty() ? hvss::loop::StepObserver{} : hvss::loop::csv_trace(trace));
     spdlog::info(
         "{} steps, {:.0f} sim ms in {:.0f} CPU ms (x{:.2f} real time), step median {:.0f} us "
         "p99 {:.0f} us, peak force {:.3f} N, max penetration {:.2f} mm",

@@ -19,12 +19,18 @@ double thread_cpu_seconds() {
 
 }  // namespace
 
-OfflineSummary run_offline(Simulation& sim, const Trajectory& path, std::ostream* trace) {
+StepObserver csv_trace(std::ostream& out) {
+  out << "time_s,tool_x_m,tool_y_m,tool_z_m,contact,force_x_n,force_y_n,force_z_n,"
+         "penetration_m,step_us\n";
+  return [&out](const StepResult& r, double us) {
+    out << r.time << ',' << r.tool.x() << ',' << r.tool.y() << ',' << r.tool.z() << ','
+        << (r.contact ? 1 : 0) << ',' << r.force.x() << ',' << r.force.y() << ',' << r.force.z()
+        << ',' << r.penetration << ',' << us << '\n';
+  };
+}
+
+OfflineSummary run_offline(Simulation& sim, const Trajectory& path, const StepObserver& observe) {
   OfflineSummary out;
-  if (trace) {
-    *trace << "time_s,tool_x_m,tool_y_m,tool_z_m,contact,force_x_n,force_y_n,force_z_n,"
-              "penetration_m,step_us\n";
-  }
   const long steps = static_cast<long>(std::ceil(path.duration() / sim.period() - 1e-9));
   std::vector<double> step_us;
   step_us.reserve(static_cast<std::size_t>(steps));
@@ -40,11 +46,7 @@ OfflineSummary run_offline(Simulation& sim, const Trajectory& path, std::ostream
     out.peak_force_n = std::max(out.peak_force_n, r.force.norm());
     out.max_penetration_m = std::max(out.max_penetration_m, r.penetration);
     if (!r.finite) ++out.non_finite_steps;
-    if (trace) {
-      *trace << r.time << ',' << r.tool.x() << ',' << r.tool.y() << ',' << r.tool.z() << ','
-             << (r.contact ? 1 : 0) << ',' << r.force.x() << ',' << r.force.y() << ','
-             << r.force.z() << ',' << r.penetration << ',' << us << '\n';
-    }
+    if (observe) observe(r, us);
   }
   out.cpu_ms = 1e3 * (thread_cpu_seconds() - cpu_start);
   out.steps = steps;

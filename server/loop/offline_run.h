@@ -5,6 +5,7 @@
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
 
+#include <functional>
 #include <ostream>
 
 namespace hvss::loop {
@@ -21,8 +22,15 @@ struct OfflineSummary {
   int non_finite_steps = 0;
 };
 
-// `trace`, when given, receives one CSV row per step (header first):
+// Called after every step with its result and its wall time (µs).
+using StepObserver = std::function<void(const StepResult&, double step_us)>;
+
+// Steps `sim` along `path` to its end; `observe` (optional) sees every step.
+OfflineSummary run_offline(Simulation& sim, const Trajectory& path,
+                           const StepObserver& observe = {});
+
+// An observer that writes one CSV row per step to `out` (writes the header now):
 // time_s, tool_x/y/z_m, contact, force_x/y/z_n, penetration_m, step_us.
-OfflineSummary run_offline(Simulation& sim, const Trajectory& path, std::ostream* trace);
+StepObserver csv_trace(std::ostream& out);
 
 }  // namespace hvss::loop
