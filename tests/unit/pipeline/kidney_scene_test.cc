@@ -1,0 +1,96 @@
+// The paper's scene as the server builds it: at rest it stays at rest (bindings and fixed
+// regions start unstretched), the hilum holds, the tumour is tied to the kidney, and a press
+// along the built-in path deforms the tissue and lets it return to rest.
+
+#include "server/loop/simulation.h"
+#include "server/loop/trajectory.h"
+#include "server/scene/scene_loader.h"
+#include "server/scene/scene_meshes.h"
+#include "server/scene/tissue_scene.h"
+
+#include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
+
+namespace {
+
+const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";
+
+double max_displacement(const hvss::tissue::MassPointModel& m) {
+  double d = 0;
+  for (int i = 0; i < m.node_count(); ++i) {
+    d = std::max(d, (m.positions()[i] - m.rest_positions()[i]).norm());
+  }
+  return d;
+}
+
+Eigen::Vector3d highest_tumour_point(const hvss::scene::TissueScene& t) {
+  Eigen::Vector3d top(0, 0, -1e9);
+  for (const auto& s : t.surfaces) {
+    if (s.object != "tumour") continue;
+    for (const auto& tri : s.triangles) {
+      for (auto v : tri) {
+        if (t.model.positions()[v].z() > top.z()) top = t.model.positions()[v];
+      }
+    }
+  }
+  return top;
+}
+
+class KidneyScene : public testing::Test {
+ protected:
+  void SetUp() override {
+    spdlog::set_level(spdlog::level::warn);
+    scene_ = hvss::scene::load_scene(kScene);
+    scene_.mutable_methods()->set_deformation(hvss::v1::DEFORMATION_PENALTY);
+    scene_.mutable_methods()->set_force(hvss::v1::FORCE_PENALTY);
+  }
+  hvss::v1::Scene scene_;
+};
+
+TEST_F(KidneyScene, RestStaysAtRest) {
+  auto tissue = hvss::scene::build_tissue_scene(scene_, hvss::scene::load_scene_meshes(scene_));
+  const Eigen::Vector3d start = tissue.tool.start;
+  hvss::loop::Simulation sim(scene_, std::move(tissue));
+  for (int i = 0; i < 100; ++i) {
+    const auto r = sim.step(start);
+    ASSERT_FALSE(r.contact);
+  }
+  EXPECT_LT(max_displacement(sim.tissue().model), 1e-7);  // 0.1 um after 0.2 s
+}
+
+TEST_F(KidneyScene, BoundaryConditionsAndBindings) {
+  const auto meshes = hvss::scene::load_scene_meshes(scene_);
+  const auto tissue = hvss::scene::build_tissue_scene(scene_, meshes);
+  int fixed = 0;
+  for (int i = 0; i < tissue.model.node_count(0); ++i) fixed += tissue.model.is_fixed(i) ? 1 : 0;
+  EXPECT_GT(fixed, 20);  // the hilum box holds the hilum's surface nodes
+  for (int i = 0; i < tissue.model.node_count(1); ++i) {
+    EXPECT_FALSE(
+        tissue.model.is_fixed(tissue.model.node_offset(1) + i));  // tumour held by springs only
+  }
+  ASSERT_EQ(tissue.surfaces.size(), 2u);
+  EXPECT_EQ(tissue.surfaces[0].object, "kidney");
+  EXPECT_EQ(tissue.surfaces[1].object, "tumour");
+}
+
+TEST_F(KidneyScene, PressDeformsAndReleaseReturnsToRest) {
+  auto tissue = hvss::scene::build_tissue_scene(scene_, hvss::scene::load_scene_meshes(scene_));
+  const auto path =
+      hvss::loop::press_tumour(tissue.tool.start, highest_tumour_point(tissue), tissue.tool.radius);
+  hvss::loop::Simulation sim(scene_, std::move(tissue));
+  double peak_displacement = 0, peak_force_z = 0;
+  while (sim.time() < path.duration() + 1.0) {
+    const auto r = sim.step(path.position(sim.time() + sim.period()));
+    ASSERT_TRUE(r.finite) << "t=" << r.time;
+    ASSERT_TRUE(r.force.allFinite());
+    peak_force_z = std::max(peak_force_z, r.force.z());
+    peak_displacement = std::max(peak_displacement, max_displacement(sim.tissue().model));
+    // Penalty force pushes the tool out of the tissue: never into it (z up at the tumour top).
+    if (r.contact) EXPECT_GT(r.force.z(), -1e-9) << "t=" << r.time;
+  }
+  EXPECT_GT(peak_displacement, 0.003);  // the 5 mm press moves the tissue by millimetres
+  EXPECT_GT(peak_force_z, 0.05);
+  EXPECT_LT(max_displacement(sim.tissue().model), 0.01 * peak_displacement);
+}
+
+}  // namespace
