@@ -2,3 +2,4 @@
 add_subdirectory(collision)
 add_subdirectory(tissue)
 add_subdirectory(pipeline)
+add_subdirectory(hvss_bench)

@@ -1,0 +1,147 @@
+#include "bench/hvss_bench/table3.h"
+
+#include "bench/hvss_bench/scene_run.h"
+#include "common/haptics/common_force_estimator.h"
+#include "common/haptics/force_map.h"
+#include "common/haptics/force_smoother.h"
+#include "common/haptics/force_variance.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <map>
+#include <sstream>
+
+namespace hvss::bench {
+namespace {
+
+using Vec = Eigen::Vector3d;
+
+nlohmann::json to_json(const Vec& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+// The three signals of one run as the device would see them at the haptic rate: the server's
+// force held between its steps (zero-order hold), then mapped (Eq. 1, corrected, commonForce
+// estimated online as the client does), then mapped + smoothed (Algorithm II, one increment per
+// tick, restarted at each server update).
+struct HapticSignals {
+  std::vector<Vec> raw, mapped, smoothed;
+};
+
+HapticSignals replay_at_haptic_rate(const SceneRun& run, const Table3Options& o) {
+  HapticSignals s;
+  haptics::CommonForceEstimator common;
+  haptics::ForceMap map(haptics::ForceMapConfig{.force_threshold = o.force_threshold});
+  haptics::ForceSmoother smoother(o.smooth_steps);
+  const double tick = 1.0 / o.haptic_rate_hz;
+  const double duration = static_cast<double>(run.steps.size()) * run.period;
+  std::size_t delivered = 0;  // server results the client has received so far
+  Vec mapped = Vec::Zero();
+  for (double t = tick; t <= duration + 1e-12; t += tick) {
+    // Results of the steps that ended by t have arrived (no network latency here).
+    while (delivered < run.steps.size() && run.steps[delivered].time <= t + 1e-12) {
+      const Vec& f = run.steps[delivered].force;
+      common.add(f, run.period);
+      map.set_common_force(common.common_force());
+      mapped = map.apply(f);
+      smoother.submit(mapped);
+      ++delivered;
+    }
+    const Vec raw = delivered > 0 ? run.steps[delivered - 1].force : Vec::Zero();
+    s.raw.push_back(raw);
+    s.mapped.push_back(mapped);
+    s.smoothed.push_back(smoother.tick());
+  }
+  return s;
+}
+
+nlohmann::json penetration(const SceneRun& run) {
+  double max = 0, sum_sq = 0;
+  int contact_steps = 0;
+  for (const auto& r : run.steps) {
+    max = std::max(max, r.penetration);
+    if (r.contact) {
+      sum_sq += r.penetration * r.penetration;
+      ++contact_steps;
+    }
+  }
+  return {{"max", max}, {"rms", contact_steps ? std::sqrt(sum_sq / contact_steps) : 0.0},
+          {"contact_steps", contact_steps}};
+}
+
+const std::map<std::string, v1::ForceMethod> kForces{
+    {"penalty", v1::FORCE_PENALTY},
+    {"deformable_model", v1::FORCE_DEFORMABLE_MODEL},
+    {"insert_spring", v1::FORCE_INSERT_SPRING}};
+const std::map<std::string, v1::DeformationMethod> kDeformations{
+    {"penalty", v1::DEFORMATION_PENALTY},
+    {"contact_surface", v1::DEFORMATION_CONTACT_SURFACE},
+    {"insert_spring", v1::DEFORMATION_INSERT_SPRING}};
+
+}  // namespace
+
+nlohmann::json table3(const v1::Scene& scene, const Table3Options& o) {
+  nlohmann::json out;
+  out["raw"] = nlohmann::json::object();
+  out["mapped"] = nlohmann::json::object();
+  out["peak_force_n"] = nlohmann::json::object();
+  for (const auto& [name, force] : kForces) {
+    spdlog::info("table3: deformation {} with force {}", v1::DeformationMethod_Name(o.deformation),
+                 name);
+    const auto run = run_press_tumour(scene, o.deformation, force);
+    const auto s = replay_at_haptic_rate(run, o);
+    out["raw"][name] = to_json(haptics::force_variance(s.raw));
+    out["mapped"][name] = to_json(haptics::force_variance(s.mapped));
+    double peak = 0;
+    for (const auto& f : s.raw) peak = std::max(peak, f.norm());
+    out["peak_force_n"][name] = peak;
+    // The paper's system: its deformation with insert-spring force, mapped and smoothed.
+    if (force == v1::FORCE_INSERT_SPRING) {
+      out["smoothed"] = to_json(haptics::force_variance(s.smoothed));
+      for (const auto& [dname, d] : kDeformations) {
+        if (d == o.deformation) out["penetration"][dname] = penetration(run);
+      }
+    }
+  }
+  // Penetration of the other deformation methods, each with the paper's insert-spring force.
+  for (const auto& [dname, d] : kDeformations) {
+    if (d == o.deformation) continue;
+    spdlog::info("table3: penetration of deformation {}", dname);
+    out["penetration"][dname] = penetration(run_press_tumour(scene, d, v1::FORCE_INSERT_SPRING));
+  }
+  out["settings"] = {{"deformation", v1::DeformationMethod_Name(o.deformation)},
+                     {"haptic_rate_hz", o.haptic_rate_hz},
+                     {"force_threshold_n", o.force_threshold},
+                     {"smooth_steps", o.smooth_steps},
+                     {"units", "N^2 (variance), m (penetration)"}};
+  return out;
+}
+
+std::string format_table3(const nlohmann::json& t) {
+  std::ostringstream out;
+  auto row = [&](const std::string& label, const nlohmann::json& v) {
+    char line[160];
+    std::snprintf(line, sizeof line, "%-26s %12.4g %12.4g %12.4g\n", label.c_str(),
+                  v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+    out << line;
+  };
+  out << "Eq. 2 variance of the device-rate force, per axis (N^2)\n";
+  char head[160];
+  std::snprintf(head, sizeof head, "%-26s %12s %12s %12s\n", "", "x", "y", "z");
+  out << head;
+  for (const char* m : {"penalty", "deformable_model", "insert_spring"}) row(m, t["raw"][m]);
+  for (const char* m : {"penalty", "deformable_model", "insert_spring"}) {
+    row(std::string(m) + " + map", t["mapped"][m]);
+  }
+  row("insert_spring + map+smooth", t["smoothed"]);
+  out << "\nPenetration left by each deformation method (mm)\n";
+  for (const char* d : {"penalty", "contact_surface", "insert_spring"}) {
+    const auto& p = t["penetration"][d];
+    char line[160];
+    std::snprintf(line, sizeof line, "%-26s max %8.3f   rms %8.3f\n", d,
+                  1e3 * p["max"].get<double>(), 1e3 * p["rms"].get<double>());
+    out << line;
+  }
+  return out.str();
+}
+
+}  // namespace hvss::bench
