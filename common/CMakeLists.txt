@@ -1,4 +1,5 @@
 add_subdirectory(log)
 add_subdirectory(cli)
 add_subdirectory(mesh)
+add_subdirectory(transport)
 add_subdirectory(haptics)

@@ -1,0 +1,19 @@
+# tests/unit/transport: wire encode/validate (pure, unit) and real DDS on loopback (integration).
+hvss_add_test(NAME transport_codec_test
+  SOURCES
+    codec_test.cc
+    dds_config_test.cc
+    mesh_codec_test.cc
+  LIBS hvss_transport
+  LABELS unit)
+
+# Creates participants on the embedded loopback config; each test process picks its own domain id
+# and partition, so CTest may run these in parallel.
+hvss_add_test(NAME transport_test
+  SOURCES
+    dds_exchange_test.cc
+    latency_test.cc
+  # Cyclone directly too: one test writes an envelope the transport's own writer refuses.
+  LIBS hvss_transport hvss_envelope_idl CycloneDDS::ddsc
+  LABELS integration
+  TIMEOUT 120)
