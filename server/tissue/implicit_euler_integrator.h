@@ -27,11 +27,18 @@ class ImplicitEulerIntegrator {
   const ImplicitSolverOptions& options() const { return options_; }
 
   CgResult step(const ConstraintSet& cs, NodeState& s, const Loads& loads, double dt);
+  // Of the last step, over free nodes: the largest net force (internal + external + gravity) at
+  // its start [N] and the largest velocity at its end [m/s] (the sleeping test).
+  double max_net_force() const { return max_net_force_; }
+  double max_velocity() const { return max_velocity_; }
+  // Forget the warm start (after the model was put at rest by sleeping).
+  void reset_warm_start() { dv_.clear(); }
 
  private:
+  double max_net_force_ = 0, max_velocity_ = 0;
   ImplicitSolverOptions options_;
   LinearisedSystem system_;
-  std::vector<Eigen::Vector3d> force_, rhs_, kv_, dv_;
+  std::vector<Eigen::Vector3d> force_, rhs_, kv_, dv_, prev_dv_, prev2_dv_;
   CgWorkspace ws_;
 };
 

@@ -22,6 +22,15 @@ struct MassPointModel::Impl {
   VerletIntegrator verlet;
   ImplicitEulerIntegrator implicit;
   StepStats stats;
+  ImplicitSolverOptions options;
+  // Sleeping (solver_options.h): consecutive quiet steps, and whether the model sleeps.
+  int quiet_steps = 0;
+  bool asleep = false;
+
+  void wake() {
+    asleep = false;
+    quiet_steps = 0;
+  }
 
   double max_damping_s() const {
     double d = 0;
@@ -38,6 +47,7 @@ struct MassPointModel::Impl {
 MassPointModel::MassPointModel(std::vector<BodySpec> bodies, std::vector<Binding> bindings,
                                IntegratorKind kind)
     : impl_(std::make_unique<Impl>()) {
+  impl_->implicit.set_options(impl_->options);
   for (const BodySpec& b : bodies) impl_->names.push_back(b.name);
   impl_->model = build_model(bodies, bindings);
   impl_->rest = impl_->model.state.position;
@@ -67,28 +77,65 @@ std::span<const Eigen::Vector3d> MassPointModel::rest_positions() const { return
 std::span<const double> MassPointModel::masses() const { return impl_->model.state.mass; }
 bool MassPointModel::is_fixed(int node) const { return impl_->model.state.fixed.at(node) != 0; }
 
+// Any change of the loads wakes a sleeping model; setting the same value does not (the server
+// re-sets its contact forces every step).
 void MassPointModel::set_external_force(int node, const Eigen::Vector3d& f) {
-  impl_->loads.external.at(node) = f;
+  Eigen::Vector3d& slot = impl_->loads.external.at(node);
+  if (slot != f) impl_->wake();
+  slot = f;
 }
 void MassPointModel::clear_external_forces() {
-  std::fill(impl_->loads.external.begin(), impl_->loads.external.end(), Eigen::Vector3d::Zero());
+  for (Eigen::Vector3d& f : impl_->loads.external) {
+    if (!f.isZero(0)) {
+      impl_->wake();
+      f.setZero();
+    }
+  }
 }
-void MassPointModel::set_gravity(const Eigen::Vector3d& g) { impl_->loads.gravity = g; }
+void MassPointModel::set_gravity(const Eigen::Vector3d& g) {
+  if (impl_->loads.gravity != g) impl_->wake();
+  impl_->loads.gravity = g;
+}
 
 IntegratorKind MassPointModel::integrator() const { return impl_->kind; }
 void MassPointModel::set_solver_options(const ImplicitSolverOptions& options) {
+  impl_->options = options;
   impl_->implicit.set_options(options);
+  impl_->wake();
 }
+const ImplicitSolverOptions& MassPointModel::solver_options() const { return impl_->options; }
+bool MassPointModel::asleep() const { return impl_->asleep; }
+void MassPointModel::wake() { impl_->wake(); }
 
 void MassPointModel::step(double dt) {
   if (!(dt > 0)) throw std::invalid_argument("MassPointModel::step: dt must be > 0");
   Impl& m = *impl_;
+  if (m.asleep) {  // nothing changed since the model came to rest: the step would be a no-op
+    m.stats = {};
+    m.stats.asleep = true;
+    return;
+  }
+  double max_force = 0, max_velocity = 0;
   if (m.kind == IntegratorKind::verlet) {
     m.verlet.step(m.model.constraints, m.model.state, m.loads, dt);
     m.stats = {};
+    max_force = m.verlet.max_net_force();
+    max_velocity = m.verlet.max_velocity();
   } else {
     const CgResult r = m.implicit.step(m.model.constraints, m.model.state, m.loads, dt);
-    m.stats = {r.iterations, r.relative_residual, r.converged};
+    m.stats = {r.iterations, r.relative_residual, r.converged, false};
+    max_force = m.implicit.max_net_force();
+    max_velocity = m.implicit.max_velocity();
+  }
+  if (!m.options.sleeping) return;
+  // Both thresholds on every free node (the net force so that a loaded body far from equilibrium
+  // never sleeps at a turning point where its velocity passes zero).
+  const bool quiet = max_force <= m.options.sleep_force && max_velocity <= m.options.sleep_velocity;
+  m.quiet_steps = quiet ? m.quiet_steps + 1 : 0;
+  if (m.quiet_steps >= m.options.sleep_steps) {
+    m.asleep = true;
+    for (auto& v : m.model.state.velocity) v.setZero();
+    m.implicit.reset_warm_start();
   }
 }
 const StepStats& MassPointModel::last_step_stats() const { return impl_->stats; }
@@ -100,6 +147,7 @@ void MassPointModel::move_node(int node, const Eigen::Vector3d& position,
                                const Eigen::Vector3d& velocity) {
   NodeState& s = impl_->model.state;
   if (s.fixed.at(node)) return;
+  impl_->wake();
   s.position[node] = position;
   s.velocity[node] = velocity;
 }

@@ -46,10 +46,16 @@ class MassPointModel {
   void set_gravity(const Eigen::Vector3d& g);  // [m/s^2], default zero
 
   IntegratorKind integrator() const;
+  // Also the sleeping options (both integrators); setting options wakes the model.
   void set_solver_options(const ImplicitSolverOptions& options);
+  const ImplicitSolverOptions& solver_options() const;
   // Advance by dt [s]: one step of the chosen integrator (Verlet may be called with a smaller dt).
   void step(double dt);
   const StepStats& last_step_stats() const;
+  // Sleeping (ImplicitSolverOptions::sleeping): true while the model is at rest and step() is a
+  // no-op. Load changes and move_node wake it; wake() forces it (e.g. after editing state).
+  bool asleep() const;
+  void wake();
 
   // Kinematic override (contact-surface deformation): put a node at `position` at rest
   // (velocity zero, so the placement injects no kinetic energy), or with a given velocity.

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <span>
 #include <vector>
@@ -37,18 +38,21 @@ inline double dot(std::span<const Eigen::Vector3d> a, std::span<const Eigen::Vec
 
 // Solves A x = b from the initial guess in x. `apply(p, y)` computes y = A p; `inv_diag` holds
 // the inverted 3x3 diagonal blocks (zero rows for nodes removed from the system, whose entries of
-// b and x must be zero). Stops when |r| <= tolerance |b| or after max_iterations products. If the
-// initial guess is worse than zero (|r0| > |b|), starts from zero instead.
+// b and x must be zero). Stops when |r| <= max(tolerance |b|, absolute) or after max_iterations
+// products. If |b| itself is within that (a scene at rest), returns x = 0 without a product. If
+// the initial guess is worse than zero (|r0| > |b|), starts from zero instead.
 template <class Apply>
 CgResult solve_pcg(Apply&& apply, std::span<const Eigen::Matrix3d> inv_diag,
                    std::span<const Eigen::Vector3d> b, std::span<Eigen::Vector3d> x,
-                   double tolerance, int max_iterations, CgWorkspace& ws) {
+                   double tolerance, int max_iterations, CgWorkspace& ws, double absolute = 0) {
   const std::size_t n = b.size();
   ws.resize(n);
   CgResult result;
   const double b_norm = std::sqrt(detail::dot(b, b));
-  if (b_norm == 0) {
+  const double target = std::max(tolerance * b_norm, absolute);
+  if (b_norm == 0 || b_norm <= target) {
     for (auto& xi : x) xi.setZero();
+    result.relative_residual = b_norm == 0 ? 0 : 1;
     return result;
   }
   apply(std::span<const Eigen::Vector3d>(x.data(), n), std::span<Eigen::Vector3d>(ws.q));
@@ -64,7 +68,6 @@ CgResult solve_pcg(Apply&& apply, std::span<const Eigen::Matrix3d> inv_diag,
   for (std::size_t i = 0; i < n; ++i) ws.z[i] = inv_diag[i] * ws.r[i];
   ws.p = ws.z;
   double rz = detail::dot(ws.r, ws.z);
-  const double target = tolerance * b_norm;
   int it = 0;
   while (r_norm > target && it < max_iterations) {
     apply(std::span<const Eigen::Vector3d>(ws.p), std::span<Eigen::Vector3d>(ws.q));

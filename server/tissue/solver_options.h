@@ -1,22 +1,49 @@
 #pragma once
-// Options and per-step statistics of the implicit integrator's conjugate-gradient solve.
+// Options and per-step statistics of the implicit integrator's conjugate-gradient solve, and of
+// sleeping (both integrators).
 
 namespace hvss::tissue {
 
 struct ImplicitSolverOptions {
-  // Stop when |b - A dv| <= cg_tolerance |b| (2-norm of the residual relative to the right-hand
-  // side h (f - h K v)). 1e-2 measured on the kidney-sized scene (docs/PERFORMANCE_TISSUE.md):
-  // ~8 iterations per 2 ms step, position error vs a 1e-10 solve 0.4 um over 1 s (0.01 % of the
-  // 3.6 mm deformation, ~1600x below backward Euler's own deviation from a fine Verlet run).
+  // Stop when |b - A dv| <= max(cg_tolerance |b|, h cg_force_floor sqrt(n_free)) (2-norm of the
+  // residual of the right-hand side b = h (f - h K v)). 1e-2 measured on the kidney-sized scene
+  // (docs/PERFORMANCE_TISSUE.md): ~8 iterations per 2 ms step, position error vs a 1e-10 solve
+  // 0.4 um over 1 s (0.01 % of the 3.6 mm deformation, ~1600x below backward Euler's own
+  // deviation from a fine Verlet run).
   double cg_tolerance = 1e-2;
+  // Absolute floor of the stopping test, as an RMS force per free node [N]: b is an impulse
+  // (N s), so the floor is h * cg_force_floor * sqrt(n_free). Without it a scene at (or near)
+  // rest has |b| ~ round-off and the relative test makes CG iterate on noise (~12 iterations on
+  // the real kidney at rest). 1e-9 N is ~1e-5 of a kidney node's weight and ~1e-8 of the tool
+  // force; the velocity error it allows is ~|r| / (h^2 k_node) ~ 1e-10 m/s (k_node ~ 1e3 N/m),
+  // and it is ~1e7 above the round-off of the internal forces (~1e-16 N). 0 disables.
+  double cg_force_floor = 1e-9;
   int cg_max_iterations = 200;  // safety cap; a step that hits it keeps the partial solution
   bool warm_start = true;       // start CG from the previous step's dv
+  // Polynomial extrapolation of the warm start over the last steps' dv = h a: 0 = dv_{n-1},
+  // 1 = 2 dv_{n-1} - dv_{n-2}, 2 = 3 dv_{n-1} - 3 dv_{n-2} + dv_{n-3}.
+  // Measured on the real kidney (docs/PERFORMANCE_TISSUE.md): order 1 cuts CG iterations 1.4-2.4x
+  // under load; order 2 overshoots (more iterations than order 0).
+  int warm_start_order = 1;
+
+  // Sleeping (MassPointModel::step): once every free node has had |v| <= sleep_velocity and
+  // |net force| <= sleep_force for sleep_steps consecutive steps, the model is put at rest
+  // (velocities zeroed) and step() does nothing until something wakes it: a changed external
+  // force or gravity, move_node, or new solver options. Bodies tied by bindings form one island,
+  // so the whole model sleeps or wakes together (region sleeping: docs/PERFORMANCE_TISSUE.md).
+  // The state frozen differs from the unfrozen run by at most ~ sleep_force / k_node in position
+  // plus what sleep_velocity would still have moved (both ~nm at these defaults).
+  bool sleeping = true;
+  double sleep_velocity = 1e-6;  // [m/s]
+  double sleep_force = 1e-6;     // [N]
+  int sleep_steps = 10;
 };
 
 struct StepStats {
   int cg_iterations = 0;  // 0 for Verlet
   double cg_relative_residual = 0;
   bool cg_converged = true;
+  bool asleep = false;  // the step was skipped: the model sleeps
 };
 
 }  // namespace hvss::tissue

@@ -18,8 +18,12 @@ namespace hvss::tissue {
 class VerletIntegrator {
  public:
   void step(const ConstraintSet& cs, NodeState& s, const Loads& loads, double dt);
+  // Of the last step, over free nodes: largest net force at its start, velocity at its end.
+  double max_net_force() const { return max_net_force_; }
+  double max_velocity() const { return max_velocity_; }
 
  private:
+  double max_net_force_ = 0, max_velocity_ = 0;
   std::vector<Eigen::Vector3d> force_;  // scratch, kept to avoid allocation per step
 };
 
