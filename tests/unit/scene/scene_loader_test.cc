@@ -26,16 +26,13 @@ class SceneLoaderTest : public testing::Test {
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
   std::string valid() const {
-    return R"pb(
+    return R"scene(
       name: "t"
       objects {
         name: "kidney"
         mesh: "a.msh"
         material { density_kg_m3: 1050 youngs_modulus_pa: 1e4 poisson_ratio: 0.45 damping_s: 0.01 }
-        fixed_regions {
-          min { x: 0 y: 0 z: 0 }
-          max { x: 1 y: 1 z: 1 }
-        }
+        fixed_regions { min { x: 0 y: 0 z: 0 } max { x: 1 y: 1 z: 1 } }
       }
       objects {
         name: "tumour"
@@ -45,19 +42,10 @@ class SceneLoaderTest : public testing::Test {
         bind_distance: 0.001
         bind_stiffness_n_per_m: 200
       }
-      tool {
-        name: "tool"
-        mesh: "a.msh"
-        radius: 0.005
-        start { z: 0.05 }
-      }
-      methods {
-        deformation: DEFORMATION_PENALTY
-        force: FORCE_PENALTY
-        penalty_stiffness_n_per_m: 300
-      }
+      tool { name: "tool" mesh: "a.msh" radius: 0.005 start { z: 0.05 } }
+      methods { deformation: DEFORMATION_PENALTY force: FORCE_PENALTY penalty_stiffness_n_per_m: 300 }
       timing { server_rate_hz: 500 tissue_dt_s: 0.001 }
-    )pb";
+    )scene";
   }
 
   // Replaces the first occurrence of `from` in the valid scene and expects an error containing
