@@ -1,1 +1,37 @@
-# client: device back-ends and the 1 kHz servo loop arrive with issue #4
+# client: device back-ends (simulated PHANToM + hand, replay, OpenHaptics), the local contact
+# model, and the 1 kHz servo loop with its safety stage and trace writer. No transport yet: the
+# network glue (common/transport) arrives in the next step.
+
+option(HVSS_WITH_OPENHAPTICS "Build the OpenHaptics (PHANToM) device back-end; needs HD/hd.h" OFF)
+
+add_library(hvss_client STATIC
+  device/make_device.cc
+  device/replay_device.cc
+  device/simulated_phantom.cc
+  render/local_contact_model.cc
+  servo/force_safety.cc
+  servo/servo_loop.cc
+  servo/trace_writer.cc)
+target_include_directories(hvss_client PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hvss_client PUBLIC hvss_haptics hvss_concurrency Eigen3::Eigen Threads::Threads)
+
+set(_hvss_openhaptics 0)
+if(HVSS_WITH_OPENHAPTICS)
+  find_path(OPENHAPTICS_INCLUDE_DIR HD/hd.h HINTS $ENV{OH_SDK_BASE}/include $ENV{3DTOUCH_BASE}/include)
+  find_library(OPENHAPTICS_HD_LIBRARY HD HINTS $ENV{OH_SDK_BASE}/lib $ENV{3DTOUCH_BASE}/lib)
+  if(OPENHAPTICS_INCLUDE_DIR AND OPENHAPTICS_HD_LIBRARY)
+    set(_hvss_openhaptics 1)
+    target_sources(hvss_client PRIVATE device/openhaptics_device.cc)
+    # PRIVATE: the SDK never leaks into the client's public headers.
+    target_include_directories(hvss_client PRIVATE ${OPENHAPTICS_INCLUDE_DIR})
+    target_link_libraries(hvss_client PRIVATE ${OPENHAPTICS_HD_LIBRARY})
+    message(STATUS "hvss client: OpenHaptics back-end enabled (${OPENHAPTICS_INCLUDE_DIR})")
+  else()
+    message(WARNING "HVSS_WITH_OPENHAPTICS=ON but HD/hd.h or libHD was not found; the "
+                    "'openhaptics' device will report that it is not built in")
+  endif()
+endif()
+target_compile_definitions(hvss_client PRIVATE HVSS_WITH_OPENHAPTICS=${_hvss_openhaptics})
+
+add_executable(hvss-client app/main.cc)
+target_link_libraries(hvss-client PRIVATE hvss_client hvss_cli nlohmann_json::nlohmann_json)

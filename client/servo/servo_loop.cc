@@ -1,0 +1,178 @@
+#include "client/servo/servo_loop.h"
+
+#include "common/stats/percentile.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+namespace hvss::servo {
+namespace {
+
+template <std::size_t N>
+bool finite(const std::array<double, N>& a) noexcept {
+  return std::all_of(a.begin(), a.end(), [](double v) { return std::isfinite(v); });
+}
+
+Eigen::Vector3d vec(const std::array<double, 3>& a) noexcept { return {a[0], a[1], a[2]}; }
+std::array<double, 3> arr(const Eigen::Vector3d& v) noexcept { return {v.x(), v.y(), v.z()}; }
+
+double checked_period(double rate_hz) {
+  if (!std::isfinite(rate_hz) || rate_hz <= 0)
+    throw std::invalid_argument("ServoConfig: rate_hz must be > 0");
+  return 1.0 / rate_hz;
+}
+
+ForceSafetyConfig safety_config(const device::HapticDevice& device, const ServoConfig& config) {
+  return {device.limits().max_force, config.max_force_rate, checked_period(config.rate_hz)};
+}
+
+}  // namespace
+
+bool is_finite(const Feedback& f) noexcept { return finite(f.force) && render::is_finite(f.model); }
+
+std::int64_t monotonic_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+ServoLoop::ServoLoop(device::HapticDevice& device, const ServoConfig& config, CommandSink* sink)
+    : device_(device),
+      config_(config),
+      sink_(sink),
+      period_(checked_period(config.rate_hz)),
+      blender_(config.model_fade_ticks),
+      map_(config.map),
+      common_force_(config.common_force),
+      smoother_(config.smooth_steps),
+      safety_(safety_config(device, config)) {}
+
+void ServoLoop::accept(const Feedback& fb) noexcept {
+  last_feedback_seq_ = fb.seq;
+  last_receive_ns_ = fb.receive_time_ns;
+  if (!is_finite(fb)) {
+    ++rejected_;
+    feedback_fault_ = true;
+    blender_.reset();
+    smoother_.reset();
+    response_force_.setZero();
+    mapped_response_.setZero();
+    return;
+  }
+  ++accepted_;
+  const bool local = config_.use_local_model && fb.model.valid;
+  // Local-model path: fade to the new model (or out, to no force).
+  blender_.set_target(local ? fb.model : render::LocalContactModel{});
+  // Response-force path: Algorithm II, one submit per new packet (zero while the model renders).
+  response_force_ = local ? Eigen::Vector3d::Zero() : vec(fb.force);
+  mapped_response_ = map(response_force_);
+  smoother_.submit(mapped_response_);
+}
+
+const TraceRow& ServoLoop::tick(std::int64_t now_ns) noexcept {
+  const device::DeviceState state = device_.read();
+  ++ticks_;
+
+  ToolCommand command;
+  command.seq = ticks_;
+  command.device_time_ns = now_ns;
+  command.position = arr(state.position);
+  command.velocity = arr(state.velocity);
+  command.buttons = state.buttons;
+  if (sink_ != nullptr && !state.fault) sink_->publish(command);
+
+  feedback_fault_ = false;
+  if (feedback_.take() && feedback_.latest().seq != last_feedback_seq_) accept(feedback_.latest());
+
+  blender_.tick();
+  const Eigen::Vector3d local = blender_.evaluate(state.position);
+  const Eigen::Vector3d response = local + response_force_;
+  common_force_.add(response, period_);
+  if (config_.adaptive_common_force) map_.set_common_force(common_force_.common_force());
+  const Eigen::Vector3d mapped_local = map(local);
+  const Eigen::Vector3d smoothed = smoother_.tick();
+
+  Eigen::Vector3d force;
+  if (state.fault) {
+    ++device_faults_;
+    force = safety_.fault();
+  } else if (feedback_fault_) {
+    force = safety_.fault();
+  } else {
+    force = safety_.apply(mapped_local + smoothed);
+  }
+  device_.write(force);
+
+  peak_force_ = std::max(peak_force_, force.norm());
+  variance_.add(force);
+
+  row_.time = state.time;
+  row_.position = command.position;
+  row_.command_seq = command.seq;
+  row_.feedback_seq = last_feedback_seq_;
+  row_.feedback_age_ms =
+      last_feedback_seq_ == 0 ? -1.0 : static_cast<double>(now_ns - last_receive_ns_) * 1e-6;
+  row_.response = arr(response);
+  row_.mapped = arr(mapped_local + mapped_response_);
+  row_.device = arr(force);
+  return row_;
+}
+
+RunStats run(ServoLoop& loop, const RunOptions& options) {
+  if (!(options.duration_s > 0)) throw std::invalid_argument("run: duration must be > 0");
+  const auto period_ns = static_cast<std::int64_t>(std::llround(loop.period() * 1e9));
+  const auto planned = static_cast<std::size_t>(std::llround(options.duration_s / loop.period()));
+  std::vector<double> work_us, late_us;
+  work_us.reserve(planned);
+  late_us.reserve(planned);
+
+  RunStats stats;
+  const std::int64_t start = options.virtual_clock ? 0 : monotonic_ns() + period_ns;
+  std::int64_t deadline = start;
+  for (std::size_t k = 0; k < planned; ++k) {
+    if (options.stop != nullptr && options.stop->load(std::memory_order_relaxed)) break;
+    std::int64_t woke = deadline;
+    if (!options.virtual_clock) {
+      const timespec ts{static_cast<time_t>(deadline / 1'000'000'000),
+                        static_cast<long>(deadline % 1'000'000'000)};
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+      }
+      woke = monotonic_ns();
+    }
+    // Work is measured on the real clock in both modes: it is what the tick costs.
+    const std::int64_t begin = monotonic_ns();
+    const TraceRow& row = loop.tick(woke);
+    const std::int64_t end = monotonic_ns();
+    work_us.push_back(static_cast<double>(end - begin) * 1e-3);
+    if (!options.virtual_clock) late_us.push_back(static_cast<double>(woke - deadline) * 1e-3);
+    if (options.trace != nullptr && !options.trace->try_push(row)) ++stats.dropped_trace_rows;
+    ++stats.ticks;
+    deadline += period_ns;
+    if (!options.virtual_clock && end > deadline) {
+      // Overrun: the next tick runs at once, but whole missed periods are skipped (no burst of
+      // catch-up ticks) and the phase is kept.
+      ++stats.overruns;
+      deadline += (end - deadline) / period_ns * period_ns;
+    }
+  }
+  if (!work_us.empty()) {
+    stats.tick_work_us_median = stats::percentile(work_us, 0.5);
+    stats.tick_work_us_p99 = stats::percentile(work_us, 0.99);
+    stats.tick_work_us_max = *std::max_element(work_us.begin(), work_us.end());
+  }
+  if (!late_us.empty()) {
+    stats.lateness_us_median = stats::percentile(late_us, 0.5);
+    stats.lateness_us_p99 = stats::percentile(late_us, 0.99);
+    stats.lateness_us_max = *std::max_element(late_us.begin(), late_us.end());
+  }
+  stats.peak_device_force_n = loop.peak_device_force();
+  stats.variance = loop.force_variance();
+  return stats;
+}
+
+}  // namespace hvss::servo

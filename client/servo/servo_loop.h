@@ -1,0 +1,152 @@
+#pragma once
+// The client's 1 kHz servo tick (DESIGN.md, Data flow):
+//   device.read() -> publish ToolCommand (CommandSink) -> take the latest Feedback (TripleBuffer,
+//   filled by the network thread) -> local contact model at the CURRENT position -> map (Eq. 1,
+//   haptics::ForceMap, commonForce from haptics::CommonForceEstimator) -> smooth (Algorithm II,
+//   haptics::ForceSmoother) -> safety (force_safety.h) -> device.write().
+//
+// Two paths through map and smooth, chosen per feedback packet:
+//  * LOCAL MODEL (use_local_model and the packet's model is valid): the model is cross-faded in
+//    (render::ContactModelBlender, model_fade_ticks), evaluated at the current device position
+//    every tick and mapped. It is NOT passed through the smoother: the smoother is a ramp of
+//    stepAmount (64) ticks and acts as a 64 ms lag, and a lag inside the stiff position loop of a
+//    wall makes it oscillate. Jumps between models are removed by the cross-fade instead.
+//  * RESPONSE FORCE (no valid model, or use_local_model off = the paper's pipeline): the packet's
+//    response force is mapped and submitted to the ForceSmoother ONLY when a NEW feedback seq
+//    arrives; the smoother ticks every servo tick (Algorithm II as intended, PAPER.md).
+// The device force is the sum of the two (in steady state one of them is zero; while switching,
+// one fades out as the other ramps in, so there is no jump either way), then safety.
+// A feedback packet with any non-finite number is a server fault: both paths drop to zero at once
+// and the device gets zero force on that tick (counted in rejected_feedback()).
+//
+// The commonForce estimate is fed with the unmapped response magnitude every tick (time in
+// contact), and the map follows it when adaptive_common_force is on.
+//
+// tick() is noexcept and does not allocate, lock, log or make system calls other than the
+// device's own; everything it needs is built in the constructor. run() adds the timing loop.
+
+#include "client/device/haptic_device.h"
+#include "client/render/local_contact_model.h"
+#include "client/servo/force_safety.h"
+#include "client/servo/servo_messages.h"
+#include "common/concurrency/spsc_ring.h"
+#include "common/concurrency/triple_buffer.h"
+#include "common/haptics/common_force_estimator.h"
+#include "common/haptics/force_map.h"
+#include "common/haptics/force_smoother.h"
+#include "common/haptics/force_variance.h"
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+
+namespace hvss::servo {
+
+struct ServoConfig {
+  double rate_hz = 1000.0;
+  bool use_local_model = true;
+  int model_fade_ticks = render::ContactModelBlender::kDefaultFadeTicks;
+  bool map_enabled = true;  // false: forces go to the device unscaled (already in device range)
+  haptics::ForceMapConfig map;
+  bool adaptive_common_force = true;
+  haptics::CommonForceEstimatorConfig common_force;
+  int smooth_steps = haptics::ForceSmoother::kDefaultStepAmount;
+  double max_force_rate = 1.0;  // N/ms (force_safety.h); max force comes from device.limits()
+};
+
+// One row of the servo trace (trace_writer.h writes them as CSV).
+struct TraceRow {
+  double time = 0;                   // device time, s
+  std::array<double, 3> position{};  // m
+  std::uint64_t command_seq = 0;
+  std::uint64_t feedback_seq = 0;    // 0: none yet
+  double feedback_age_ms = -1;       // servo clock now - receive time; -1: none yet
+  std::array<double, 3> response{};  // N, unmapped: local model at x + response-force path
+  std::array<double, 3> mapped{};    // N, after map, before smooth
+  std::array<double, 3> device{};    // N, written to the device (after smooth and safety)
+};
+
+class ServoLoop {
+ public:
+  // `device` and `sink` (may be null: no network) must outlive the loop. Throws
+  // std::invalid_argument for a bad config (setup time).
+  ServoLoop(device::HapticDevice& device, const ServoConfig& config, CommandSink* sink = nullptr);
+
+  // The network thread publishes feedback here (single writer); the tick is the single reader.
+  concurrency::TripleBuffer<Feedback>& feedback_input() noexcept { return feedback_; }
+
+  // One tick at servo clock now_ns (CLOCK_MONOTONIC, or a virtual clock). Returns this tick's
+  // trace row (valid until the next tick).
+  const TraceRow& tick(std::int64_t now_ns) noexcept;
+
+  double period() const noexcept { return period_; }
+  std::uint64_t ticks() const noexcept { return ticks_; }
+  double peak_device_force() const noexcept { return peak_force_; }
+  Eigen::Vector3d force_variance() const noexcept { return variance_.value(); }  // Eq. 2
+  std::uint64_t accepted_feedback() const noexcept { return accepted_; }
+  std::uint64_t rejected_feedback() const noexcept { return rejected_; }
+  std::uint64_t device_faults() const noexcept { return device_faults_; }
+  const ForceSafety& safety() const noexcept { return safety_; }
+  const haptics::ForceMap& map() const noexcept { return map_; }
+  const render::ContactModelBlender& blender() const noexcept { return blender_; }
+  const haptics::ForceSmoother& smoother() const noexcept { return smoother_; }
+
+ private:
+  void accept(const Feedback& feedback) noexcept;
+  Eigen::Vector3d map(const Eigen::Vector3d& f) const noexcept {
+    return config_.map_enabled ? map_.apply(f) : f;
+  }
+
+  device::HapticDevice& device_;
+  ServoConfig config_;
+  CommandSink* sink_;
+  double period_;
+  concurrency::TripleBuffer<Feedback> feedback_;
+  render::ContactModelBlender blender_;
+  haptics::ForceMap map_;
+  haptics::CommonForceEstimator common_force_;
+  haptics::ForceSmoother smoother_;
+  ForceSafety safety_;
+  haptics::ForceVarianceAccumulator variance_;
+
+  std::uint64_t ticks_ = 0;
+  std::uint64_t last_feedback_seq_ = 0;
+  std::int64_t last_receive_ns_ = 0;
+  bool feedback_fault_ = false;  // set by accept() for the tick it happens in
+  Eigen::Vector3d response_force_ = Eigen::Vector3d::Zero();  // response-force path, unmapped
+  Eigen::Vector3d mapped_response_ = Eigen::Vector3d::Zero();
+  double peak_force_ = 0;
+  std::uint64_t accepted_ = 0, rejected_ = 0, device_faults_ = 0;
+  TraceRow row_;
+};
+
+// ---- Timing loop ----
+
+struct RunOptions {
+  double duration_s = 5.0;     // > 0
+  bool virtual_clock = false;  // deterministic stepping, no sleeping (tests, offline runs)
+  concurrency::SpscRing<TraceRow>* trace = nullptr;  // rows go here (a TraceWriter drains it)
+  const std::atomic<bool>* stop = nullptr;           // set from elsewhere to end early
+};
+
+struct RunStats {
+  std::uint64_t ticks = 0;
+  std::uint64_t overruns = 0;  // ticks whose deadline had already passed when their work ended
+  double tick_work_us_median = 0, tick_work_us_p99 = 0, tick_work_us_max = 0;
+  double lateness_us_median = 0, lateness_us_p99 = 0, lateness_us_max = 0;  // wake-up - deadline
+  std::uint64_t dropped_trace_rows = 0;
+  double peak_device_force_n = 0;
+  Eigen::Vector3d variance = Eigen::Vector3d::Zero();
+};
+
+// Runs ticks at loop.period() for duration_s. Real clock: clock_nanosleep(TIMER_ABSTIME) on
+// CLOCK_MONOTONIC to each deadline; an overrun (the next deadline already passed) skips the missed
+// periods instead of bursting ticks to catch up, keeping the phase. Tick work (read to write,
+// excluding the wait) and lateness (how late the sleep returned) are stored in vectors allocated
+// before the first tick. Virtual clock: now = start + k * period, no sleeping, lateness 0.
+RunStats run(ServoLoop& loop, const RunOptions& options);
+
+// CLOCK_MONOTONIC in ns.
+std::int64_t monotonic_ns() noexcept;
+
+}  // namespace hvss::servo

@@ -1,0 +1,22 @@
+# tests/unit/client: handover structures, simulated PHANToM + hand, replay device, local contact
+# model, force safety, the servo tick (stable stiff wall, NaN feedback, smoothing), hvss-client.
+hvss_add_test(NAME client_test
+  SOURCES
+    triple_buffer_test.cc
+    spsc_ring_test.cc
+    simulated_phantom_test.cc
+    replay_device_test.cc
+    make_device_test.cc
+    local_contact_model_test.cc
+    force_safety_test.cc
+    servo_loop_test.cc
+    client_app_test.cc
+  LIBS hvss_client nlohmann_json::nlohmann_json Threads::Threads
+  LABELS unit)
+add_dependencies(client_test hvss-client)
+
+# Separate executable: it replaces the global operator new to count allocations in the tick.
+hvss_add_test(NAME client_alloc_test
+  SOURCES servo_alloc_test.cc
+  LIBS hvss_client
+  LABELS unit)

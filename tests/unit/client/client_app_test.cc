@@ -1,0 +1,74 @@
+// hvss-client as a program: exit codes, the no-server notice, the summary JSON and the trace.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <unistd.h>
+
+#include <sys/wait.h>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+int run(const std::string& args, const fs::path& log) {
+  const std::string cmd =
+      std::string(HVSS_BIN_DIR) + "/hvss-client " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class ClientApp : public ::testing::Test {
+ protected:
+  fs::path dir = fs::temp_directory_path() / ("hvss_client_app_" + std::to_string(::getpid()));
+  void SetUp() override { fs::create_directories(dir); }
+  void TearDown() override { fs::remove_all(dir); }
+};
+
+TEST_F(ClientApp, UnknownOptionExitsTwo) {
+  EXPECT_EQ(run("--bogus", dir / "log"), 2);
+  EXPECT_EQ(run("--device falcon", dir / "log"), 2);
+}
+
+TEST_F(ClientApp, OpenHapticsWithoutTheSdkFailsClearly) {
+  EXPECT_EQ(run("--device openhaptics --duration 0.1", dir / "log"), 1);
+  EXPECT_NE(slurp(dir / "log").find("built without OpenHaptics"), std::string::npos);
+}
+
+TEST_F(ClientApp, VirtualClockRunWritesSummaryAndTrace) {
+  const auto summary = dir / "summary.json", trace = dir / "trace.csv";
+  ASSERT_EQ(run("--virtual-clock --duration 2 --local-model floor --summary-json " +
+                    summary.string() + " --trace " + trace.string(),
+                dir / "log"),
+            0)
+      << slurp(dir / "log");
+  const std::string log = slurp(dir / "log");
+  EXPECT_NE(log.find("no server"), std::string::npos) << log;
+  EXPECT_NE(log.find("floor"), std::string::npos) << log;
+  const auto j = nlohmann::json::parse(slurp(summary));
+  EXPECT_EQ(j["ticks"], 2000);
+  EXPECT_EQ(j["overruns"], 0);
+  EXPECT_EQ(j["dropped_trace_rows"], 0);
+  EXPECT_GT(j["peak_device_force_n"].get<double>(), 0.1);  // the press reaches the floor
+  EXPECT_LE(j["peak_device_force_n"].get<double>(), 2.0);
+  EXPECT_EQ(j["variance"].size(), 3u);
+  EXPECT_TRUE(j["tick_work_us"].contains("p99"));
+  std::ifstream in(trace);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) ++lines;
+  EXPECT_EQ(lines, 2001);  // header + one row per tick
+}
+
+}  // namespace
