@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace hvss::deformation {
@@ -20,6 +21,10 @@ struct ContactFrame {
   std::optional<Eigen::Vector3d> first_contact;
   std::vector<collision::Contact> contacts;
   const scene::SurfaceTable* surfaces = nullptr;  // maps contacts to model nodes
+  // The model's global node positions the contact models measure penetration at; empty unless
+  // the caller sets it (penalty_contact(frame, stiffness) needs it; the deformation and force
+  // steps pass model.positions() to penalty_contact explicitly instead).
+  std::span<const Eigen::Vector3d> positions{};
 
   bool in_contact() const { return !contacts.empty(); }
   double max_depth() const;

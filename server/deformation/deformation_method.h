@@ -15,6 +15,10 @@ class DeformationMethod {
   virtual std::string_view name() const = 0;
   // Called once per server step, before the tissue sub-steps.
   virtual void apply(const ContactFrame& frame, tissue::MassPointModel& model) = 0;
+  // Called once per server step after the tissue sub-steps, before the collision refit and the
+  // force step: lets a placement method (contact surface) undo what the sub-steps pushed back.
+  virtual void after_tissue_step(const ContactFrame& /*frame*/, tissue::MassPointModel& /*model*/) {
+  }
 };
 
 }  // namespace hvss::deformation

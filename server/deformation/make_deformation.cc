@@ -1,5 +1,6 @@
 #include "server/deformation/make_deformation.h"
 
+#include "server/deformation/contact_surface.h"
 #include "server/deformation/penalty_deformation.h"
 
 namespace hvss::deformation {
@@ -9,8 +10,7 @@ std::unique_ptr<DeformationMethod> make_deformation(const v1::Methods& methods) 
     case v1::DEFORMATION_PENALTY:
       return std::make_unique<PenaltyDeformation>(methods.penalty_stiffness_n_per_m());
     case v1::DEFORMATION_CONTACT_SURFACE:
-      throw NotImplemented(
-          "deformation method 'contact_surface' is not implemented yet (issue #3)");
+      return std::make_unique<ContactSurfaceDeformation>();
     case v1::DEFORMATION_INSERT_SPRING:
       throw NotImplemented("deformation method 'insert_spring' is not implemented yet (issue #3)");
     default:

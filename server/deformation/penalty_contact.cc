@@ -1,6 +1,9 @@
 #include "server/deformation/penalty_contact.h"
 
+#include "server/deformation/sphere_penetration.h"
+
 #include <algorithm>
+#include <stdexcept>
 
 namespace hvss::deformation {
 
@@ -10,28 +13,34 @@ double ContactFrame::max_depth() const {
   return d;
 }
 
-PenaltyContact penalty_contact(const ContactFrame& frame, double stiffness) {
+PenaltyContact penalty_contact(const ContactFrame& frame,
+                               std::span<const Eigen::Vector3d> positions, double stiffness) {
   PenaltyContact out;
-  Eigen::Vector3d weighted_normal = Eigen::Vector3d::Zero();
-  double depth_sum = 0;
-  for (const auto& c : frame.contacts) {
-    weighted_normal += c.depth * c.normal;
-    depth_sum += c.depth;
+  if (!frame.in_contact()) return out;
+  const SpherePenetration pen = sphere_penetration(frame, positions);
+  out.node_forces.reserve(pen.nodes.size() + 3 * pen.faces.size());
+  for (const auto& p : pen.nodes) {
+    out.node_forces.emplace_back(p.node, stiffness * p.depth * p.direction);
+    out.max_depth = std::max(out.max_depth, p.depth);
   }
-  if (depth_sum <= 0 || weighted_normal.squaredNorm() == 0) return out;
-  const Eigen::Vector3d normal = weighted_normal.normalized();
-  out.tool_force = stiffness * frame.max_depth() * normal;
-
-  // Reaction: each contact takes its depth's share, split over its triangle's nodes by the
-  // barycentric weights, so the node forces sum to exactly -tool_force (action = reaction).
-  for (const auto& c : frame.contacts) {
-    const auto& triangle = (*frame.surfaces)[c.surface].triangles[c.triangle];
-    const double share = c.depth / depth_sum;
+  for (const auto& f : pen.faces) {
+    const Eigen::Vector3d force = stiffness * f.depth * f.direction;
     for (int k = 0; k < 3; ++k) {
-      out.node_forces.emplace_back(triangle[k], -share * c.barycentric[k] * out.tool_force);
+      if (f.barycentric[k] != 0) out.node_forces.emplace_back(f.nodes[k], f.barycentric[k] * force);
     }
+    out.max_depth = std::max(out.max_depth, f.face_depth);
   }
+  // Summed from the very vectors handed to the tissue, so action = reaction holds to rounding of
+  // one summation, not of two separately computed totals.
+  for (const auto& [node, f] : out.node_forces) out.tool_force -= f;
   return out;
+}
+
+PenaltyContact penalty_contact(const ContactFrame& frame, double stiffness) {
+  if (frame.in_contact() && frame.positions.empty()) {
+    throw std::invalid_argument("penalty_contact: the frame has contacts but no model positions");
+  }
+  return penalty_contact(frame, frame.positions, stiffness);
 }
 
 }  // namespace hvss::deformation

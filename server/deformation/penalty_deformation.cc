@@ -10,7 +10,7 @@ void PenaltyDeformation::apply(const ContactFrame& frame, tissue::MassPointModel
   // Nodes shared by several contacts accumulate: sum before setting.
   std::vector<Eigen::Vector3d> forces(model.node_count(), Eigen::Vector3d::Zero());
   std::vector<int> touched;
-  for (const auto& [node, f] : penalty_contact(frame, stiffness_).node_forces) {
+  for (const auto& [node, f] : penalty_contact(frame, model.positions(), stiffness_).node_forces) {
     if (forces[node].isZero()) touched.push_back(node);
     forces[node] += f;
   }

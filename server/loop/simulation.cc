@@ -39,6 +39,7 @@ StepResult Simulation::step(const Eigen::Vector3d& tool_target) {
   deformation_->apply(frame, tissue_.model);
   const double dt = period_ / substeps_;
   for (int i = 0; i < substeps_; ++i) tissue_.model.step(dt);
+  deformation_->after_tissue_step(frame, tissue_.model);
   for (int s = 0; s < static_cast<int>(tissue_.surfaces.size()); ++s) {
     tissue_.world.update(s, tissue_.model.positions());
   }

@@ -5,8 +5,8 @@
 namespace hvss::response {
 
 Eigen::Vector3d PenaltyForce::tool_force(const deformation::ContactFrame& frame,
-                                         const tissue::MassPointModel&) {
-  return deformation::penalty_contact(frame, stiffness_).tool_force;
+                                         const tissue::MassPointModel& model) {
+  return deformation::penalty_contact(frame, model.positions(), stiffness_).tool_force;
 }
 
 }  // namespace hvss::response
