@@ -86,7 +86,9 @@ TEST_F(KidneyScene, PressDeformsAndReleaseReturnsToRest) {
     peak_force_z = std::max(peak_force_z, r.force.z());
     peak_displacement = std::max(peak_displacement, max_displacement(sim.tissue().model));
     // Penalty force pushes the tool out of the tissue: never into it (z up at the tumour top).
-    if (r.contact) EXPECT_GT(r.force.z(), -1e-9) << "t=" << r.time;
+    if (r.contact) {
+      EXPECT_GT(r.force.z(), -1e-9) << "t=" << r.time;
+    }
   }
   EXPECT_GT(peak_displacement, 0.003);  // the 5 mm press moves the tissue by millimetres
   EXPECT_GT(peak_force_z, 0.05);
