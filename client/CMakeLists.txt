@@ -1,6 +1,6 @@
 # client: device back-ends (simulated PHANToM + hand, replay, OpenHaptics), the local contact
-# model, and the 1 kHz servo loop with its safety stage and trace writer. No transport yet: the
-# network glue (common/transport) arrives in the next step.
+# model, the 1 kHz servo loop with its safety stage and trace writer, and the network side
+# (client/network: DDS through common/transport).
 
 option(HVSS_WITH_OPENHAPTICS "Build the OpenHaptics (PHANToM) device back-end; needs HD/hd.h" OFF)
 
@@ -33,5 +33,11 @@ if(HVSS_WITH_OPENHAPTICS)
 endif()
 target_compile_definitions(hvss_client PRIVATE HVSS_WITH_OPENHAPTICS=${_hvss_openhaptics})
 
+add_library(hvss_client_network STATIC network/client_network.cc)
+target_include_directories(hvss_client_network PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hvss_client_network PUBLIC hvss_client hvss_transport Threads::Threads)
+
 add_executable(hvss-client app/main.cc)
-target_link_libraries(hvss-client PRIVATE hvss_client hvss_cli nlohmann_json::nlohmann_json)
+# hvss_loop: the press_tumour path of a scene file (server/loop/press_path.h) for --server runs.
+target_link_libraries(hvss-client PRIVATE hvss_client hvss_client_network hvss_loop hvss_cli
+                      nlohmann_json::nlohmann_json)

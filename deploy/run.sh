@@ -1,13 +1,66 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs the main job on the default scene: the paper's kidney / tumour /
-# sphere-tool scene on the built-in press_tumour path. Outputs go to out/.
+# Sets up, builds and runs the main job: the networked loop on the paper's kidney / tumour /
+# sphere-tool scene. hvss-server runs the hybrid collision response at the scene's rate; hvss-client
+# runs the 1 kHz servo loop on a simulated PHANToM Desktop whose simulated hand follows the
+# press_tumour path; they talk over Cyclone DDS on loopback only (the programs' embedded config),
+# on a domain id of their own. Outputs go to out/:
+#   out/server.json, out/server.log   server summary (steps, rate, step time, commands, drops)
+#   out/client.json, out/client.log   client summary (device force, Eq. 2 variance, servo timing,
+#                                     round trip)
+#   out/client.csv                    one row per servo tick
+# Extra arguments go to hvss-server (e.g. --deformation contact_surface).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./deploy/setup.sh
 cmake --preset default
-cmake --build --preset default --target hvss-server
+cmake --build --preset default --target hvss-server hvss-client
 mkdir -p out
-./build/bin/hvss-server --scene scenes/kidney_tumor.pbtxt --offline --trajectory press_tumour \
-  --trace out/press_tumour.csv --summary-json out/summary.json "$@"
-echo "trace: out/press_tumour.csv   summary: out/summary.json"
-cat out/summary.json
+
+# Loopback only: never let a CYCLONEDDS_URI from the caller's environment pick another network.
+unset CYCLONEDDS_URI
+domain=${HVSS_DOMAIN:-$((100 + $$ % 100))}
+session="run-$$"
+scene=scenes/kidney_tumor.pbtxt
+
+./build/bin/hvss-server --scene "$scene" --domain "$domain" --session "$session" --duration 8 \
+  --summary-json out/server.json "$@" >out/server.log 2>&1 &
+server_pid=$!
+trap 'kill "$server_pid" 2>/dev/null || true' EXIT
+
+client_rc=0
+./build/bin/hvss-client --device sim --server --scene "$scene" --domain "$domain" \
+  --session "$session" --duration 6 --trace out/client.csv --summary-json out/client.json \
+  >out/client.log 2>&1 || client_rc=$?
+server_rc=0
+wait "$server_pid" || server_rc=$?
+trap - EXIT
+if [[ $client_rc -ne 0 || $server_rc -ne 0 ]]; then
+  echo "hvss-client exit $client_rc, hvss-server exit $server_rc; logs:" >&2
+  tail -n 20 out/server.log out/client.log >&2
+  exit 1
+fi
+
+echo "domain $domain, session $session"
+if command -v python3 >/dev/null; then
+  python3 - <<'PY'
+import json
+s = json.load(open("out/server.json"))
+c = json.load(open("out/client.json"))
+rt = c.get("round_trip_us") or {}
+print(f"server : {s['steps']} steps at {s['rate_hz']:.1f} Hz (scene {s['configured_rate_hz']} Hz), "
+      f"step median {s['step_us']['median']:.0f} us p99 {s['step_us']['p99']:.0f} us, "
+      f"{s['overruns']} overruns, {s['commands_received']} commands, "
+      f"peak response force {s['peak_force_n']:.3f} N, dropped {s['dropped']}")
+print(f"client : {c['ticks']} ticks, tick work median {c['tick_work_us']['median']:.1f} us "
+      f"p99 {c['tick_work_us']['p99']:.1f} us, lateness median {c['lateness_us']['median']:.1f} us "
+      f"p99 {c['lateness_us']['p99']:.1f} us, {c['overruns']} overruns")
+print(f"force  : peak device force {c['peak_device_force_n']:.3f} N, "
+      "Eq. 2 variance of the device force (x, y, z) " +
+      ", ".join(f"{v:.3g}" for v in c['variance']) + " N^2")
+print(f"network: round trip median {rt.get('median', 0):.0f} us p99 {rt.get('p99', 0):.0f} us "
+      f"({rt.get('count', 0)} samples), feedback {c['server']['feedback_received']} received")
+PY
+else
+  cat out/server.json out/client.json
+fi
+echo "outputs: out/server.json out/client.json out/client.csv (logs: out/server.log out/client.log)"

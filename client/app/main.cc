@@ -2,24 +2,42 @@
 //   --device sim|replay|openhaptics   back-end (sim: a simulated PHANToM Desktop held by a
 //                                     simulated hand following a built-in press-and-stroke path)
 //   --local-model none|floor          what is rendered while there is no server
-// Networking (DDS) arrives with the transport glue (issue #4, next step): for now the loop runs
-// with NO server and says so at start.
+//   --server --scene FILE [--domain N] [--session NAME]
+//                                     networked (opt-in, so the standalone runs and tests stay as
+//                                     they were): ToolCommands go to an hvss-server and its
+//                                     Feedback (with the local contact model) comes back, through
+//                                     client/network/client_network.h. With --device sim the hand
+//                                     follows the scene's press_tumour path (server/loop/
+//                                     press_path.h, the same path the server's offline run uses).
+// Frames: with --server, device coordinates ARE scene coordinates (m); the scene's tool start
+// (25, 5, 32) mm lies inside the PHANToM Desktop's workspace. A device-to-scene transform (offset,
+// scale, rotation) is future work.
+// SIGINT/SIGTERM end the run early and cleanly (summary written, exit code 0).
 
 #include "client/device/make_device.h"
 #include "client/device/replay_device.h"
+#include "client/network/client_network.h"
 #include "client/render/local_contact_model.h"
 #include "client/servo/servo_loop.h"
 #include "client/servo/trace_writer.h"
 #include "common/cli/command_line.h"
+#include "server/loop/press_path.h"
+#include "server/scene/scene_loader.h"
+#include "server/scene/scene_meshes.h"
+#include "server/scene/tissue_scene.h"
 
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <thread>
 
 namespace {
 
@@ -43,6 +61,50 @@ Eigen::Vector3d press_and_stroke(double t) {
   return {0.020 * stroke, -0.030 * down, 0.0};
 }
 
+// The scene's press_tumour path (built from the scene exactly as the server builds it).
+hvss::loop::Trajectory scene_path(const std::string& scene_file) {
+  const auto scene = hvss::scene::load_scene(scene_file);
+  const auto meshes = hvss::scene::load_scene_meshes(scene);
+  return hvss::loop::press_tumour_path(hvss::scene::build_tissue_scene(scene, meshes));
+}
+
+// Turns SIGINT/SIGTERM into `stop` without a signal handler: the signals are blocked in every
+// thread (the mask is set before any other thread exists) and this thread takes them with
+// sigtimedwait, so nothing runs in signal context and nothing needs a global.
+class SignalStop {
+ public:
+  explicit SignalStop(std::atomic<bool>& stop) {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    sigaddset(&set_, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set_, nullptr);
+    thread_ = std::thread([this, &stop] {
+      const timespec poll{0, 100'000'000};  // how often `done_` is looked at
+      while (!done_.load(std::memory_order_relaxed)) {
+        if (sigtimedwait(&set_, nullptr, &poll) > 0) stop.store(true, std::memory_order_relaxed);
+      }
+    });
+  }
+  ~SignalStop() {
+    done_.store(true, std::memory_order_relaxed);
+    thread_.join();
+  }
+  SignalStop(const SignalStop&) = delete;
+  SignalStop& operator=(const SignalStop&) = delete;
+
+ private:
+  sigset_t set_{};
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+struct NetworkStopper {
+  hvss::client::ClientNetwork* network;
+  ~NetworkStopper() {
+    if (network) network->stop();
+  }
+};
+
 void write_json(const std::string& file, const nlohmann::json& j) {
   std::ofstream out(file);
   if (!out) throw std::runtime_error(file + ": cannot write");
@@ -58,7 +120,10 @@ int main(int argc, char** argv) {
   std::string device_name = "sim", trace_file, summary_file, replay_file, log_level = "info";
   std::string local_model = "none";
   double duration = 5.0;
-  bool virtual_clock = false, no_map = false;
+  bool virtual_clock = false, no_map = false, server = false;
+  std::string scene_file;
+  hvss::client::ClientNetworkOptions net;
+  double wait_server = 10.0;
   app.add_option("--device", device_name, "Device back-end")
       ->check(CLI::IsMember(hvss::device::device_names()))
       ->capture_default_str();
@@ -75,8 +140,30 @@ int main(int argc, char** argv) {
                "Step deterministically with no sleeping (as fast as the CPU goes)");
   app.add_option("--trace", trace_file, "Write one CSV row per servo tick");
   app.add_option("--summary-json", summary_file, "Write a JSON summary of the run");
+  app.add_flag("--server", server, "Networked: talk to an hvss-server over DDS");
+  app.add_option("--scene", scene_file,
+                 "Networked with --device sim: the scene whose press_tumour path the hand follows");
+  app.add_option("--domain", net.domain, "Networked: DDS domain id")->capture_default_str();
+  app.add_option("--session", net.session, "Networked: session name (the DDS partition)")
+      ->capture_default_str();
+  app.add_option("--wait-server", wait_server,
+                 "Networked: wait up to this long (s) for the server before starting")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
+  if (server && device_name == "sim" && scene_file.empty()) {
+    spdlog::error(
+        "--server --device sim needs --scene FILE (the hand follows its press_tumour path)");
+    return hvss::cli::kUsageError;
+  }
+  if (server && local_model != "none") {
+    spdlog::error("--local-model is for runs without --server (the server sends the model)");
+    return hvss::cli::kUsageError;
+  }
+
+  std::atomic<bool> stop{false};
+  const SignalStop signal_stop(stop);  // first: before any DDS or writer thread exists
 
   try {
     hvss::servo::ServoConfig config;
@@ -85,19 +172,44 @@ int main(int argc, char** argv) {
     device_options.servo_period = 1.0 / config.rate_hz;
     device_options.target = press_and_stroke;
     device_options.replay_file = replay_file;
+    if (server && !scene_file.empty()) {
+      auto path = scene_path(scene_file);
+      device_options.sim.initial_position = path.position(0);
+      device_options.target = [path = std::move(path)](double t) { return path.position(t); };
+    }
     auto device = hvss::device::make_device(device_name, device_options);
 
-    spdlog::warn(
-        "no server: networking arrives with the transport glue (issue #4, next step); the loop "
-        "runs "
-        "locally with local model '{}'{}",
-        local_model,
-        local_model == "floor" ? " (plane y = -20 mm, normal +y, K = 1.5 N/mm)" : " (no force)");
+    std::unique_ptr<hvss::client::ClientNetwork> network;
+    if (server) {
+      network = std::make_unique<hvss::client::ClientNetwork>(net);
+      spdlog::info("networked: domain {} session '{}' seat {}, waiting up to {} s for the server",
+                   net.domain, net.session, net.seat, wait_server);
+      // In short slices, so SIGINT/SIGTERM during the wait ends the run promptly.
+      const auto until = std::chrono::steady_clock::now() +
+                         std::chrono::milliseconds(std::llround(wait_server * 1e3));
+      bool matched = false;
+      while (!matched && !stop.load() && std::chrono::steady_clock::now() < until) {
+        matched = network->wait_for_server(std::chrono::milliseconds(100));
+      }
+      if (!matched && !stop.load()) {
+        spdlog::warn("no server matched after {} s: running anyway (no force until one answers)",
+                     wait_server);
+      }
+    } else {
+      spdlog::warn(
+          "no server (--server not given): the loop runs locally with local model '{}'{}",
+          local_model,
+          local_model == "floor" ? " (plane y = -20 mm, normal +y, K = 1.5 N/mm)" : " (no force)");
+    }
     spdlog::info("device {}: {} s at {} Hz, {} clock, map {}", device->name(), duration,
                  config.rate_hz, virtual_clock ? "virtual" : "real-time (clock_nanosleep)",
                  no_map ? "off" : "on");
 
-    hvss::servo::ServoLoop loop(*device, config);
+    hvss::servo::ServoLoop loop(*device, config, network.get());
+    if (network) network->start(loop.feedback_input());
+    // The network's listener writes into the loop's feedback buffer: stop it before the loop goes,
+    // on every path out of this scope.
+    const NetworkStopper network_stopper{network.get()};
     if (local_model == "floor") {
       hvss::servo::Feedback fb;
       fb.seq = 1;
@@ -116,8 +228,20 @@ int main(int argc, char** argv) {
     run_options.duration_s = duration;
     run_options.virtual_clock = virtual_clock;
     run_options.trace = trace ? &trace->ring() : nullptr;
+    run_options.stop = &stop;
     const auto s = hvss::servo::run(loop, run_options);
     trace.reset();  // drain and close before reporting
+    std::optional<hvss::client::ClientNetworkStats> ns;
+    if (network) {
+      network->stop();
+      ns = network->stats();
+      spdlog::info(
+          "network: {} commands sent ({} coalesced, {} dropped), {} feedback received ({} "
+          "dropped), round trip median {:.0f} us p99 {:.0f} us max {:.0f} us ({} samples)",
+          ns->commands_sent, ns->commands_coalesced, ns->commands_dropped, ns->feedback_received,
+          ns->feedback_dropped, ns->round_trip_us_median, ns->round_trip_us_p99,
+          ns->round_trip_us_max, ns->round_trips);
+    }
 
     spdlog::info(
         "{} ticks, {} overruns, tick work median {:.1f} us p99 {:.1f} us max {:.1f} us, lateness "
@@ -125,9 +249,29 @@ int main(int argc, char** argv) {
         s.ticks, s.overruns, s.tick_work_us_median, s.tick_work_us_p99, s.tick_work_us_max,
         s.lateness_us_median, s.lateness_us_p99, s.peak_device_force_n, s.dropped_trace_rows);
     if (!summary_file.empty()) {
+      nlohmann::json server_json = nullptr, round_trip = nullptr;
+      if (ns) {
+        server_json = {{"domain", net.domain},
+                       {"session", net.session},
+                       {"seat", net.seat},
+                       {"scene", scene_file},
+                       {"commands_sent", ns->commands_sent},
+                       {"commands_coalesced", ns->commands_coalesced},
+                       {"commands_dropped", ns->commands_dropped},
+                       {"write_failures", ns->write_failures},
+                       {"feedback_received", ns->feedback_received},
+                       {"feedback_dropped", ns->feedback_dropped}};
+        round_trip = {{"median", ns->round_trip_us_median},
+                      {"p99", ns->round_trip_us_p99},
+                      {"max", ns->round_trip_us_max},
+                      {"count", ns->round_trips}};
+      }
       write_json(summary_file, {{"device", std::string(device->name())},
                                 {"local_model", local_model},
-                                {"server", nullptr},
+                                {"server", server_json},
+                                {"round_trip_us", round_trip},
+                                {"accepted_feedback", loop.accepted_feedback()},
+                                {"stopped_early", stop.load()},
                                 {"virtual_clock", virtual_clock},
                                 {"ticks", s.ticks},
                                 {"overruns", s.overruns},

@@ -1,13 +1,17 @@
 // hvss-server: loads a scene and runs the hybrid collision response on it.
 //   --describe            print the scene's objects as JSON and exit
 //   --offline             run against a scripted tool path with no network
-// The networked server (DDS) arrives with issue #4.
+//   (default)             networked: the simulation at the scene's rate driven by the seats'
+//                         ToolCommands over DDS (server/network/networked_server.h), on
+//                         --domain / --session, for --duration s or until SIGINT/SIGTERM
 
 #include "common/cli/command_line.h"
 #include "server/deformation/make_deformation.h"
 #include "server/loop/offline_run.h"
+#include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
+#include "server/network/networked_server.h"
 #include "server/scene/scene_loader.h"
 #include "server/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
@@ -15,6 +19,7 @@
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
+#include <csignal>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -46,25 +51,57 @@ nlohmann::json describe(const hvss::scene::SceneMeshes& meshes) {
   return {{"objects", objects}};
 }
 
-// The highest surface point of `object` (the top of the tumour for press_tumour).
-Eigen::Vector3d top_of(const hvss::scene::TissueScene& tissue, const std::string& object) {
-  for (const auto& s : tissue.surfaces) {
-    if (s.object != object) continue;
-    Eigen::Vector3d top = tissue.model.positions()[s.triangles.front()[0]];
-    for (const auto& t : s.triangles) {
-      for (auto v : t) {
-        if (tissue.model.positions()[v].z() > top.z()) top = tissue.model.positions()[v];
-      }
-    }
-    return top;
-  }
-  throw std::runtime_error("the built-in press_tumour path needs an object named '" + object + "'");
-}
-
 void write_json(const std::string& file, const nlohmann::json& j) {
   std::ofstream out(file);
   if (!out) throw std::runtime_error(file + ": cannot write");
   out << j.dump(2) << '\n';
+}
+
+// The networked mode. SIGINT/SIGTERM are blocked here, before the first DDS thread exists, so
+// every thread inherits the mask and the signals wait for run_networked's sigtimedwait instead of
+// killing the process: a signal ends the run cleanly with a summary and exit code 0.
+int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& meshes,
+                  const hvss::network::NetworkedServerOptions& options,
+                  const std::string& summary_file) {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  hvss::loop::Simulation sim(scene, hvss::scene::build_tissue_scene(scene, meshes));
+  const auto s = hvss::network::run_networked(sim, scene, options, signals);
+  spdlog::info(
+      "{} steps in {:.2f} s ({:.1f} Hz of {} Hz), step median {:.0f} us p99 {:.0f} us, {} "
+      "overruns, {} commands from seat 0 (last seq {}), {} feedback sent, peak force {:.3f} N",
+      s.steps, s.elapsed_s, s.rate_hz, scene.timing().server_rate_hz(), s.step_us_median,
+      s.step_us_p99, s.overruns, s.commands_received, s.last_command_seq, s.feedback_sent,
+      s.peak_force_n);
+  if (!summary_file.empty()) {
+    write_json(summary_file,
+               {{"mode", "networked"},
+                {"domain", options.domain},
+                {"session", options.session},
+                {"steps", s.steps},
+                {"elapsed_s", s.elapsed_s},
+                {"rate_hz", s.rate_hz},
+                {"configured_rate_hz", scene.timing().server_rate_hz()},
+                {"step_us",
+                 {{"median", s.step_us_median}, {"p99", s.step_us_p99}, {"max", s.step_us_max}}},
+                {"overruns", s.overruns},
+                {"commands_received", s.commands_received},
+                {"last_command_seq", s.last_command_seq},
+                {"feedback_sent", s.feedback_sent},
+                {"write_failures", s.write_failures},
+                {"mesh_keyframes_sent", s.mesh_keyframes_sent},
+                {"mesh_deltas_sent", s.mesh_deltas_sent},
+                {"contact_steps", s.contact_steps},
+                {"peak_force_n", s.peak_force_n},
+                {"non_finite_steps", s.non_finite_steps},
+                {"dropped", s.dropped},
+                {"stopped_by_signal", s.stopped_by_signal}});
+  }
+  return s.non_finite_steps == 0 ? 0 : 3;
 }
 
 }  // namespace
@@ -75,6 +112,7 @@ int main(int argc, char** argv) {
   std::string scene_file, trajectory = "press_tumour", trace_file, summary_file, log_level = "info";
   std::string deformation, force;
   bool describe_only = false, offline = false;
+  hvss::network::NetworkedServerOptions net;
   app.add_option("--scene", scene_file, "Scene file (protobuf text format)")->required();
   app.add_flag("--describe", describe_only, "Print the scene's objects as JSON on stdout and exit");
   app.add_flag("--offline", offline, "Run against a scripted tool path, no network");
@@ -87,6 +125,16 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(kDeformations));
   app.add_option("--force", force, "Override the scene's force-feedback method")
       ->check(CLI::IsMember(kForces));
+  app.add_option("--domain", net.domain, "Networked: DDS domain id")->capture_default_str();
+  app.add_option("--session", net.session, "Networked: session name (the DDS partition)")
+      ->capture_default_str();
+  app.add_option("--duration", net.duration_s, "Networked: run time, s (0: until SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--mesh-rate", net.mesh_rate_hz,
+                 "Networked: MeshDelta rate, Hz (0: keyframes only)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
 
@@ -100,15 +148,10 @@ int main(int argc, char** argv) {
       std::cout << describe(meshes).dump() << '\n';
       return 0;
     }
-    if (!offline) {
-      spdlog::error("the networked server (DDS) is not implemented yet (issue #4); use --offline");
-      return 1;
-    }
+    if (!offline) return run_networked(scene, meshes, net, summary_file);
     auto tissue = hvss::scene::build_tissue_scene(scene, meshes);
-    const auto path = trajectory == "press_tumour"
-                          ? hvss::loop::press_tumour(tissue.tool.start, top_of(tissue, "tumour"),
-                                                     tissue.tool.radius)
-                          : hvss::loop::load_trajectory(trajectory);
+    const auto path = trajectory == "press_tumour" ? hvss::loop::press_tumour_path(tissue)
+                                                   : hvss::loop::load_trajectory(trajectory);
     hvss::loop::Simulation sim(scene, std::move(tissue));
     spdlog::info("offline run: {} s at {} Hz, deformation {}, force {}", path.duration(),
                  scene.timing().server_rate_hz(), sim.deformation_name(), sim.force_name());

@@ -1,0 +1,174 @@
+#include "client/network/client_network.h"
+
+#include "common/stats/percentile.h"
+#include "common/transport/clock.h"
+#include "common/transport/participant.h"
+#include "common/transport/reader.h"
+#include "common/transport/writer.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <ctime>
+#include <optional>
+
+namespace hvss::client {
+namespace {
+
+// Send times are kept for the last kSendSlots command seqs (1 s at 1 kHz): a feedback echoing an
+// older seq has no round trip (it cannot happen with a live server).
+constexpr std::size_t kSendSlots = 1024;
+// Round-trip samples kept (1 h at 1 kHz); later ones only count.
+constexpr std::size_t kMaxRoundTrips = 3'600'000;
+
+void set(v1::Vec3& v, const std::array<double, 3>& x) {
+  v.set_x(x[0]);
+  v.set_y(x[1]);
+  v.set_z(x[2]);
+}
+
+std::array<double, 3> get(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+// Wire Feedback -> the servo loop's plain value (servo_messages.h).
+servo::Feedback to_servo(const transport::Sample<v1::Feedback>& s) {
+  const auto& m = s.msg;
+  servo::Feedback fb;
+  fb.seq = s.header.seq;
+  fb.command_seq = m.command_seq();
+  fb.command_device_time_ns = m.command_device_time_ns();
+  fb.server_time_ns = m.server_time_ns();
+  fb.receive_time_ns = s.recv_stamp_ns;
+  fb.force = get(m.force());
+  const auto& w = m.model();
+  auto& model = fb.model;
+  model.valid = w.valid() && w.stiffness_size() == 9;
+  model.contact_point = get(w.contact_point());
+  model.normal = get(w.normal());
+  for (int i = 0; i < 9 && i < w.stiffness_size(); ++i) {
+    model.stiffness[static_cast<std::size_t>(i)] = w.stiffness(i);
+  }
+  model.reference_position = get(w.reference_position());
+  model.reference_force = get(w.reference_force());
+  return fb;
+}
+
+}  // namespace
+
+struct ClientNetwork::Impl {
+  explicit Impl(const ClientNetworkOptions& o)
+      : domain(o.domain), participant(domain, o.session), commands(participant) {
+    round_trip_us.reserve(kMaxRoundTrips);
+  }
+
+  // Listener thread: the only writer of `feedback` and of the round-trip samples.
+  void on_feedback(const transport::Sample<v1::Feedback>& s) {
+    feedback->publish(to_servo(s));
+    const uint64_t seq = s.msg.command_seq();
+    if (seq == 0 || seq == last_echoed) return;  // nothing echoed yet, or already measured
+    last_echoed = seq;
+    const std::size_t i = seq % kSendSlots;
+    if (sent_seq[i].load(std::memory_order_acquire) != seq) return;
+    const int64_t rtt = s.recv_stamp_ns - sent_ns[i].load(std::memory_order_relaxed);
+    round_trips.fetch_add(1, std::memory_order_relaxed);
+    if (round_trip_us.size() < round_trip_us.capacity()) {
+      round_trip_us.push_back(static_cast<double>(rtt) * 1e-3);
+    }
+  }
+
+  transport::Domain domain;
+  transport::Participant participant;
+  transport::Writer<v1::ToolCommand> commands;  // network thread only
+  concurrency::TripleBuffer<servo::Feedback>* feedback = nullptr;
+  // Written by the network thread (time first, then seq with release), read by the listener.
+  std::array<std::atomic<int64_t>, kSendSlots> sent_ns{};
+  std::array<std::atomic<uint64_t>, kSendSlots> sent_seq{};
+  uint64_t last_echoed = 0;           // listener thread
+  std::vector<double> round_trip_us;  // listener thread; read after the reader is gone
+  std::atomic<uint64_t> round_trips{0};
+  uint64_t sent = 0, coalesced = 0, write_failures = 0;  // network thread; read after join
+  // Last member: destroyed first, so no callback runs into the members above. Created in start()
+  // because the callback needs the servo loop's buffer.
+  std::optional<transport::Reader<v1::Feedback>> reader;
+};
+
+ClientNetwork::ClientNetwork(const ClientNetworkOptions& options)
+    : options_(options), impl_(std::make_unique<Impl>(options)), ring_(options.ring_capacity) {}
+
+ClientNetwork::~ClientNetwork() { stop(); }
+
+bool ClientNetwork::wait_for_server(std::chrono::milliseconds timeout) const {
+  return impl_->commands.wait_for_readers(1, timeout);
+}
+
+void ClientNetwork::start(concurrency::TripleBuffer<servo::Feedback>& feedback) {
+  impl_->feedback = &feedback;
+  Impl* impl = impl_.get();
+  impl_->reader.emplace(
+      impl_->participant,
+      transport::Reader<v1::Feedback>::Options{
+          .seat = options_.seat, .on_sample = [impl](const auto& s) { impl->on_feedback(s); }});
+  thread_ = std::thread([this] { network_thread(); });
+}
+
+void ClientNetwork::stop() {
+  stop_.store(true, std::memory_order_relaxed);
+  if (thread_.joinable()) thread_.join();
+  if (impl_->reader) {
+    last_feedback_ = impl_->reader->delivered();
+    last_feedback_drops_ = impl_->reader->drops().total();
+    impl_->reader.reset();  // waits for a callback in progress
+  }
+}
+
+void ClientNetwork::publish(const servo::ToolCommand& command) noexcept {
+  if (!ring_.try_push(command)) dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void ClientNetwork::network_thread() {
+  v1::ToolCommand msg;  // reused: no allocation per command
+  msg.set_seat(options_.seat);
+  msg.mutable_orientation()->set_w(1.0);  // the sphere tool's orientation does not matter yet
+  servo::ToolCommand c, newest;
+  const timespec poll{0, static_cast<long>(std::chrono::nanoseconds(kPollPeriod).count())};
+  while (!stop_.load(std::memory_order_relaxed)) {
+    bool have = false;
+    while (ring_.try_pop(c)) {
+      if (have) ++impl_->coalesced;
+      newest = c;
+      have = true;
+    }
+    if (have) {
+      msg.set_seq(newest.seq);
+      msg.set_device_time_ns(newest.device_time_ns);
+      set(*msg.mutable_position(), newest.position);
+      set(*msg.mutable_velocity(), newest.velocity);
+      msg.set_buttons(newest.buttons);
+      const std::size_t i = newest.seq % kSendSlots;
+      impl_->sent_ns[i].store(transport::monotonic_ns(), std::memory_order_relaxed);
+      impl_->sent_seq[i].store(newest.seq, std::memory_order_release);
+      if (impl_->commands.write(options_.seat, newest.seq, msg) == transport::WriteStatus::kOk) {
+        ++impl_->sent;
+      } else {
+        ++impl_->write_failures;
+      }
+    }
+    nanosleep(&poll, nullptr);
+  }
+}
+
+ClientNetworkStats ClientNetwork::stats() const {
+  ClientNetworkStats s;
+  s.commands_sent = impl_->sent;
+  s.commands_coalesced = impl_->coalesced;
+  s.commands_dropped = dropped_.load(std::memory_order_relaxed);
+  s.write_failures = impl_->write_failures;
+  s.feedback_received = impl_->reader ? impl_->reader->delivered() : last_feedback_;
+  s.feedback_dropped = impl_->reader ? impl_->reader->drops().total() : last_feedback_drops_;
+  s.round_trips = impl_->round_trips.load(std::memory_order_relaxed);
+  const auto& rt = impl_->round_trip_us;
+  s.round_trip_us_median = stats::percentile(rt, 0.5);
+  s.round_trip_us_p99 = stats::percentile(rt, 0.99);
+  s.round_trip_us_max = rt.empty() ? 0 : *std::max_element(rt.begin(), rt.end());
+  return s;
+}
+
+}  // namespace hvss::client

@@ -1,0 +1,327 @@
+#include "server/network/networked_server.h"
+
+#include "common/stats/percentile.h"
+#include "common/transport/clock.h"
+#include "common/transport/mesh_codec.h"
+#include "common/transport/participant.h"
+#include "common/transport/reader.h"
+#include "common/transport/writer.h"
+#include "server/network/feedback_model.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <ctime>
+#include <thread>
+#include <vector>
+
+namespace hvss::network {
+namespace {
+
+using transport::monotonic_ns;
+
+constexpr uint32_t kSeat = 0;  // one seat for now; seats are instance keys on the same topics
+// Step-time samples kept for the summary when the run has no planned duration (1 h at 500 Hz).
+constexpr std::size_t kMaxUnplannedSamples = 1'800'000;
+
+timespec to_timespec(int64_t ns) {
+  return {static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
+}
+
+void set(v1::Vec3& v, const Eigen::Vector3d& x) {
+  v.set_x(x.x());
+  v.set_y(x.y());
+  v.set_z(x.z());
+}
+
+// Positions of one body of the tissue model as the flat x0 y0 z0 x1 ... array mesh_codec wants.
+void flatten(const scene::TissueScene& tissue, int body, std::vector<double>& out) {
+  const auto all = tissue.model.positions();
+  const int first = tissue.model.node_offset(body), count = tissue.model.node_count(body);
+  out.resize(3 * static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    for (int c = 0; c < 3; ++c) out[3 * static_cast<std::size_t>(i) + c] = all[first + i][c];
+  }
+}
+
+// What the simulation thread reports to the status thread while running: relaxed atomics,
+// statistics only (the thread's own results are read after join()).
+struct LiveCounters {
+  std::atomic<uint64_t> steps{0};
+  std::atomic<uint64_t> step_ns_sum{0};
+  std::atomic<uint64_t> step_ns_max{0};  // since the status thread last reset it
+  std::atomic<uint64_t> overruns{0};
+  std::atomic<uint64_t> last_command_seq{0};
+};
+
+struct MeshStream {
+  uint32_t id = 0;
+  int body = 0;
+  transport::MeshDeltaEncoder encoder;
+  std::vector<double> positions;
+};
+
+class Server {
+ public:
+  Server(loop::Simulation& sim, const v1::Scene& scene, const NetworkedServerOptions& options)
+      : sim_(sim),
+        scene_(scene),
+        options_(options),
+        domain_(options.domain),
+        participant_(domain_, options.session),
+        commands_(participant_, {.seat = kSeat, .on_sample = {}}),
+        feedback_writer_(participant_),
+        status_writer_(participant_),
+        keyframe_writer_(participant_),
+        delta_writer_(participant_) {
+    const double rate = scene.timing().server_rate_hz();
+    period_ns_ = static_cast<int64_t>(std::llround(1e9 / rate));
+    mesh_every_ = options.mesh_rate_hz > 0
+                      ? std::max<uint64_t>(
+                            1, static_cast<uint64_t>(std::llround(rate / options.mesh_rate_hz)))
+                      : 0;
+    const std::size_t planned = options.duration_s > 0
+                                    ? static_cast<std::size_t>(options.duration_s * rate * 1.1) + 16
+                                    : kMaxUnplannedSamples;
+    step_us_.reserve(planned);
+    const auto& model = sim.tissue().model;
+    for (int b = 0; b < model.body_count(); ++b) {
+      meshes_.push_back(
+          {static_cast<uint32_t>(b),
+           b,
+           transport::MeshDeltaEncoder(options.mesh_scale_m, options.mesh_threshold_m),
+           {}});
+    }
+  }
+
+  NetworkedServerSummary run(const sigset_t& signals) {
+    publish_keyframes();
+    write_status(v1::SESSION_RUNNING, false);
+    spdlog::info(
+        "networked server: domain {} session '{}' (DDS config: {}), {} Hz, deformation {}, force "
+        "{}, seat {}, mesh deltas {}",
+        options_.domain, options_.session, transport::to_string(domain_.config_source()),
+        scene_.timing().server_rate_hz(), sim_.deformation_name(), sim_.force_name(), kSeat,
+        mesh_every_ ? fmt::format("at {} Hz", options_.mesh_rate_hz) : std::string("off"));
+
+    const int64_t t0 = monotonic_ns();
+    std::thread sim_thread([this, t0] { simulate(t0); });
+    const bool by_signal = wait_and_report(signals, t0);
+    stop_.store(true, std::memory_order_relaxed);
+    sim_thread.join();
+    const int64_t t1 = monotonic_ns();
+    write_status(v1::SESSION_STOPPING, false);
+
+    NetworkedServerSummary s = summary_;
+    s.stopped_by_signal = by_signal;
+    s.steps = live_.steps.load();
+    s.overruns = live_.overruns.load();
+    s.elapsed_s = static_cast<double>(t1 - t0) * 1e-9;
+    s.rate_hz = s.elapsed_s > 0 ? static_cast<double>(s.steps) / s.elapsed_s : 0;
+    s.step_us_median = stats::percentile(step_us_, 0.5);
+    s.step_us_p99 = stats::percentile(step_us_, 0.99);
+    s.step_us_max = step_us_.empty() ? 0 : *std::max_element(step_us_.begin(), step_us_.end());
+    s.commands_received = commands_.delivered();
+    s.last_command_seq = live_.last_command_seq.load();
+    const auto drops = commands_.drops();
+    s.dropped["ToolCommand"] = drops.total();
+    for (std::size_t r = 0; r < transport::kDropReasonCount; ++r) {
+      if (drops.by_reason[r] == 0) continue;
+      s.dropped[std::string("ToolCommand.") +
+                transport::to_string(static_cast<transport::DropReason>(r))] = drops.by_reason[r];
+    }
+    return s;
+  }
+
+ private:
+  void publish_keyframes() {
+    v1::MeshKeyframe kf;
+    for (auto& m : meshes_) {
+      flatten(sim_.tissue(), m.body, m.positions);
+      transport::make_keyframe(m.id, sim_.tissue().model.body_name(m.body), 0, m.positions, kf);
+      m.encoder.reset(kf);
+      if (keyframe_writer_.write(m.id, 0, kf) == transport::WriteStatus::kOk) {
+        ++summary_.mesh_keyframes_sent;
+      } else {
+        ++summary_.write_failures;
+      }
+    }
+  }
+
+  // Main thread only (status_writer_ is not shared).
+  void write_status(v1::SessionState state, bool seat_connected) {
+    status_.Clear();
+    status_.set_session(options_.session);
+    status_.set_scene(scene_.name());
+    auto* seat = status_.add_seats();
+    seat->set_seat(kSeat);
+    seat->set_connected(seat_connected);
+    status_.set_server_rate_hz(scene_.timing().server_rate_hz());
+    status_.set_state(state);
+    for (const auto& m : meshes_) status_.add_objects(sim_.tissue().model.body_name(m.body));
+    status_.set_server_step(live_.steps.load(std::memory_order_relaxed));
+    if (status_writer_.write(0, ++status_seq_, status_) != transport::WriteStatus::kOk) {
+      spdlog::warn("SessionStatus write failed");
+    }
+  }
+
+  // Main thread: one status line and one SessionStatus per second until the duration is over or
+  // a signal arrives. Returns true when a signal ended the run.
+  bool wait_and_report(const sigset_t& signals, int64_t t0) {
+    const int64_t end =
+        options_.duration_s > 0 ? t0 + static_cast<int64_t>(options_.duration_s * 1e9) : INT64_MAX;
+    int64_t last = t0, next_report = t0 + 1'000'000'000;
+    uint64_t last_steps = 0, last_sum = 0, last_delivered = 0;
+    for (;;) {
+      const int64_t now = monotonic_ns();
+      if (now >= end) return false;
+      const timespec wait = to_timespec(std::max<int64_t>(0, std::min(end, next_report) - now));
+      const int sig = sigtimedwait(&signals, nullptr, &wait);
+      if (sig > 0) {
+        spdlog::info("signal {}: stopping", sig);
+        return true;
+      }
+      if (sig < 0 && errno != EAGAIN && errno != EINTR) return true;  // cannot wait: stop safely
+      const int64_t t = monotonic_ns();
+      if (t < next_report) continue;
+      next_report += 1'000'000'000;
+      const uint64_t steps = live_.steps.load(std::memory_order_relaxed);
+      const uint64_t sum = live_.step_ns_sum.load(std::memory_order_relaxed);
+      const uint64_t max_ns = live_.step_ns_max.exchange(0, std::memory_order_relaxed);
+      const uint64_t delivered = commands_.delivered();
+      const uint64_t n = steps - last_steps;
+      const bool connected = delivered > last_delivered;  // a command within the last second
+      spdlog::info(
+          "step {}: {:.1f} Hz, step mean {:.0f} us max {:.0f} us, overruns {}, seat {} {} "
+          "(command seq {})",
+          steps, static_cast<double>(n) / (static_cast<double>(t - last) * 1e-9),
+          n ? static_cast<double>(sum - last_sum) * 1e-3 / static_cast<double>(n) : 0.0,
+          static_cast<double>(max_ns) * 1e-3, live_.overruns.load(std::memory_order_relaxed), kSeat,
+          connected ? "connected" : "idle", live_.last_command_seq.load(std::memory_order_relaxed));
+      write_status(v1::SESSION_RUNNING, connected);
+      last = t;
+      last_steps = steps;
+      last_sum = sum;
+      last_delivered = delivered;
+    }
+  }
+
+  // Simulation thread: the only user of sim_, commands_.latest(), feedback_writer_ and
+  // delta_writer_ while it runs.
+  void simulate(int64_t t0) {
+    const double stiffness = scene_.methods().penalty_stiffness_n_per_m();
+    const double radius = sim_.tissue().tool.radius;
+    const Eigen::Vector3d start = sim_.tissue().tool.start;
+    v1::Feedback fb;
+    fb.set_seat(kSeat);
+    v1::MeshDelta delta;
+    int64_t deadline = t0 + period_ns_;
+    uint64_t step = 0;
+    while (!stop_.load(std::memory_order_relaxed)) {
+      const timespec ts = to_timespec(deadline);
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+      }
+      const int64_t begin = monotonic_ns();
+      Eigen::Vector3d pose = start;
+      uint64_t command_seq = 0;
+      int64_t command_time = 0;
+      if (const auto* c = commands_.latest()) {
+        pose = {c->msg.position().x(), c->msg.position().y(), c->msg.position().z()};
+        command_seq = c->msg.seq();
+        command_time = c->msg.device_time_ns();
+      }
+      const loop::StepResult r = sim_.step(pose);
+      ++step;
+      if (!r.finite) ++summary_.non_finite_steps;
+      if (r.contact) ++summary_.contact_steps;
+      summary_.peak_force_n = std::max(summary_.peak_force_n, r.force.norm());
+
+      fb.set_command_seq(command_seq);
+      fb.set_command_device_time_ns(command_time);
+      fb.set_server_step(step);
+      set(*fb.mutable_force(), r.force);
+      fill_contact_model(r, stiffness, radius, *fb.mutable_model());
+      fb.set_server_time_ns(monotonic_ns());
+      if (feedback_writer_.write(kSeat, step, fb) == transport::WriteStatus::kOk) {
+        ++summary_.feedback_sent;
+      } else {
+        ++summary_.write_failures;
+      }
+      if (mesh_every_ && step % mesh_every_ == 0) publish_deltas(step, delta);
+
+      const int64_t end = monotonic_ns();
+      const auto ns = static_cast<uint64_t>(end - begin);
+      if (step_us_.size() < step_us_.capacity()) step_us_.push_back(static_cast<double>(ns) * 1e-3);
+      live_.step_ns_sum.fetch_add(ns, std::memory_order_relaxed);
+      if (ns > live_.step_ns_max.load(std::memory_order_relaxed)) {
+        live_.step_ns_max.store(ns, std::memory_order_relaxed);  // single writer: no CAS needed
+      }
+      live_.last_command_seq.store(command_seq, std::memory_order_relaxed);
+      live_.steps.store(step, std::memory_order_relaxed);
+      deadline += period_ns_;
+      if (end > deadline) {
+        // Overrun: run the next step at once but skip whole missed periods, keeping the phase.
+        live_.overruns.fetch_add(1, std::memory_order_relaxed);
+        deadline += (end - deadline) / period_ns_ * period_ns_;
+      }
+    }
+  }
+
+  void publish_deltas(uint64_t step, v1::MeshDelta& delta) {
+    for (auto& m : meshes_) {
+      flatten(sim_.tissue(), m.body, m.positions);
+      if (m.encoder.encode(step, m.positions, delta)) {
+        if (delta_writer_.write(m.id, step, delta) == transport::WriteStatus::kOk) {
+          ++summary_.mesh_deltas_sent;
+        } else {
+          ++summary_.write_failures;
+        }
+      } else {
+        // A displacement too large for a delta: resynchronise the receivers with a keyframe.
+        v1::MeshKeyframe kf;
+        transport::make_keyframe(m.id, sim_.tissue().model.body_name(m.body), step, m.positions,
+                                 kf);
+        m.encoder.reset(kf);
+        if (keyframe_writer_.write(m.id, step, kf) == transport::WriteStatus::kOk) {
+          ++summary_.mesh_keyframes_sent;
+        } else {
+          ++summary_.write_failures;
+        }
+      }
+    }
+  }
+
+  loop::Simulation& sim_;
+  const v1::Scene& scene_;
+  NetworkedServerOptions options_;
+  transport::Domain domain_;
+  transport::Participant participant_;
+  transport::Reader<v1::ToolCommand> commands_;
+  transport::Writer<v1::Feedback> feedback_writer_;
+  transport::Writer<v1::SessionStatus> status_writer_;
+  transport::Writer<v1::MeshKeyframe> keyframe_writer_;  // start: main thread; then sim thread
+  transport::Writer<v1::MeshDelta> delta_writer_;
+  v1::SessionStatus status_;
+  uint64_t status_seq_ = 0;
+  int64_t period_ns_ = 0;
+  uint64_t mesh_every_ = 0;
+  std::vector<MeshStream> meshes_;
+  std::vector<double> step_us_;
+  NetworkedServerSummary summary_;  // sim thread while running, then the caller
+  LiveCounters live_;
+  std::atomic<bool> stop_{false};
+};
+
+}  // namespace
+
+NetworkedServerSummary run_networked(loop::Simulation& sim, const v1::Scene& scene,
+                                     const NetworkedServerOptions& options,
+                                     const sigset_t& signals) {
+  Server server(sim, scene, options);
+  return server.run(signals);
+}
+
+}  // namespace hvss::network

@@ -1,0 +1,226 @@
+// Starts the real hvss-server (networked) and hvss-client (--server, simulated device) on their
+// own DDS domain and session (derived from this test's PID, so CTest may run tests in parallel)
+// and checks the loop end to end: the client's poses reach the server, the server's force reaches
+// the client's device, the round trip is measured, and SIGTERM ends both cleanly.
+//
+// DDS safety: CYCLONEDDS_URI is removed from the children's environment, so they use the
+// programs' embedded loopback-only configuration (common/transport/dds_config.h).
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";
+
+// A child process with stdout and stderr in `log`; killed (SIGKILL) if still running at the end.
+class Child {
+ public:
+  Child(const std::string& program, const std::vector<std::string>& args, const fs::path& log)
+      : log_(log) {
+    std::vector<std::string> argv_s{std::string(HVSS_BIN_DIR) + "/" + program};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) pid_ = -1;
+  }
+  ~Child() {
+    if (pid_ > 0 && !status_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  bool started() const { return pid_ > 0; }
+  void signal(int sig) const { kill(pid_, sig); }
+
+  // Exit code within `timeout`, or nullopt (still running, or killed by a signal: -signal).
+  std::optional<int> wait(std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (!status_) {
+      int st = 0;
+      if (waitpid(pid_, &st, WNOHANG) == pid_) {
+        status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
+        break;
+      }
+      if (std::chrono::steady_clock::now() > end) return std::nullopt;
+      std::this_thread::sleep_for(10ms);
+    }
+    return status_;
+  }
+
+  std::string log() const {
+    std::ifstream in(log_);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+ private:
+  fs::path log_;
+  pid_t pid_ = -1;
+  std::optional<int> status_;
+};
+
+nlohmann::json read_json(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) return nullptr;
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+class NetworkLoop : public testing::Test {
+ protected:
+  void SetUp() override {
+    unsetenv("CYCLONEDDS_URI");  // children inherit: embedded loopback config only
+    dir_ = fs::temp_directory_path() / ("hvss_net_" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+    // Cyclone's default port mapping allows domain ids up to ~230; the session (partition) name
+    // is unique per test process too, so even a domain id collision cannot mix two tests.
+    domain_ = std::to_string(1 + getpid() % 200);
+    session_ = "itest-" + std::to_string(getpid());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::vector<std::string> server_args(const std::string& duration) const {
+    return {"--scene", kScene,       "--domain", domain_,          "--session",
+            session_,  "--duration", duration,   "--summary-json", (dir_ / "server.json").string()};
+  }
+  std::vector<std::string> client_args(const std::string& duration) const {
+    return {"--device",
+            "sim",
+            "--server",
+            "--scene",
+            kScene,
+            "--domain",
+            domain_,
+            "--session",
+            session_,
+            "--duration",
+            duration,
+            "--summary-json",
+            (dir_ / "client.json").string()};
+  }
+
+  fs::path dir_;
+  std::string domain_, session_;
+};
+
+TEST_F(NetworkLoop, PoseReachesServerAndForceReachesClient) {
+  Child server("hvss-server", server_args("0"), dir_ / "server.log");
+  Child client("hvss-client", client_args("6"), dir_ / "client.log");
+  ASSERT_TRUE(server.started() && client.started());
+
+  // The client waits for the server (scene build), then runs 6 s of the press_tumour path.
+  const auto client_code = client.wait(18s);
+  ASSERT_TRUE(client_code.has_value()) << "client did not finish\n" << client.log();
+  EXPECT_EQ(*client_code, 0) << client.log();
+  server.signal(SIGTERM);
+  const auto server_code = server.wait(2s);
+  ASSERT_TRUE(server_code.has_value()) << "server did not stop on SIGTERM\n" << server.log();
+  EXPECT_EQ(*server_code, 0) << server.log();
+
+  const auto s = read_json(dir_ / "server.json");
+  const auto c = read_json(dir_ / "client.json");
+  ASSERT_TRUE(s.is_object()) << server.log();
+  ASSERT_TRUE(c.is_object()) << client.log();
+
+  // Poses reached the server: it counted the client's commands and stepped on them.
+  EXPECT_GT(s["steps"].get<double>(), 200) << s.dump();
+  EXPECT_GT(s["commands_received"].get<double>(), 1000) << s.dump();
+  EXPECT_GT(s["last_command_seq"].get<double>(), 1000) << s.dump();
+  EXPECT_GT(s["contact_steps"].get<double>(), 20) << s.dump();  // the path presses the tumour
+  EXPECT_GT(s["mesh_keyframes_sent"].get<double>(), 0) << s.dump();
+  EXPECT_EQ(s["dropped"]["ToolCommand"].get<int>(), 0) << s.dump();
+  EXPECT_TRUE(s["stopped_by_signal"].get<bool>());
+
+  // Force reached the client: the device pushed back while pressing, and the seq echo measured
+  // the round trip.
+  EXPECT_GT(c["peak_device_force_n"].get<double>(), 0.05) << c.dump();
+  EXPECT_GT(c["server"]["feedback_received"].get<double>(), 100) << c.dump();
+  EXPECT_EQ(c["server"]["feedback_dropped"].get<int>(), 0) << c.dump();
+  ASSERT_TRUE(c["round_trip_us"].is_object()) << c.dump();
+  EXPECT_GT(c["round_trip_us"]["count"].get<double>(), 100) << c.dump();
+  EXPECT_GT(c["round_trip_us"]["median"].get<double>(), 0) << c.dump();
+  EXPECT_GT(c["round_trip_us"]["p99"].get<double>(), 0) << c.dump();
+  // Loopback DDS plus the server step (which may run slower than real time on a loaded machine)
+  // and the wait for it: a generous bound that still catches a stuck or mis-stamped echo.
+  EXPECT_LT(c["round_trip_us"]["median"].get<double>(), 50'000) << c.dump();
+}
+
+TEST_F(NetworkLoop, SigtermStopsBothCleanly) {
+  Child server("hvss-server", server_args("0"), dir_ / "server.log");
+  Child client("hvss-client", client_args("60"), dir_ / "client.log");
+  ASSERT_TRUE(server.started() && client.started());
+  std::this_thread::sleep_for(4s);  // scene build on both sides, then feedback flowing
+  ASSERT_FALSE(client.wait(0ms).has_value()) << client.log();
+  ASSERT_FALSE(server.wait(0ms).has_value()) << server.log();
+
+  client.signal(SIGTERM);
+  server.signal(SIGTERM);
+  const auto client_code = client.wait(2s);
+  const auto server_code = server.wait(2s);
+  ASSERT_TRUE(client_code.has_value()) << "client did not stop\n" << client.log();
+  ASSERT_TRUE(server_code.has_value()) << "server did not stop\n" << server.log();
+  EXPECT_EQ(*client_code, 0) << client.log();
+  EXPECT_EQ(*server_code, 0) << server.log();
+
+  const auto s = read_json(dir_ / "server.json");
+  const auto c = read_json(dir_ / "client.json");
+  ASSERT_TRUE(s.is_object()) << server.log();
+  ASSERT_TRUE(c.is_object()) << client.log();
+  EXPECT_TRUE(s["stopped_by_signal"].get<bool>());
+  EXPECT_TRUE(c["stopped_early"].get<bool>());
+  EXPECT_GT(s["steps"].get<double>(), 0);
+  EXPECT_GT(c["ticks"].get<double>(), 0);
+}
+
+TEST_F(NetworkLoop, ServerAloneHoldsItsRateAndEndsAfterDuration) {
+  Child server("hvss-server", server_args("2"), dir_ / "server.log");
+  ASSERT_TRUE(server.started());
+  const auto code = server.wait(15s);
+  ASSERT_TRUE(code.has_value()) << server.log();
+  EXPECT_EQ(*code, 0) << server.log();
+  const auto s = read_json(dir_ / "server.json");
+  ASSERT_TRUE(s.is_object()) << server.log();
+  // 500 Hz scene and no contact (cheap steps); judged on the whole run, never a single step
+  // (DESIGN.md), with room for a loaded machine.
+  EXPECT_GT(s["rate_hz"].get<double>(), 350) << s.dump();
+  EXPECT_LT(s["rate_hz"].get<double>(), 505) << s.dump();
+  EXPECT_EQ(s["commands_received"].get<int>(), 0);
+  EXPECT_FALSE(s["stopped_by_signal"].get<bool>());
+  for (const char* key : {"steps", "rate_hz", "step_us", "dropped"}) {
+    EXPECT_TRUE(s.contains(key)) << key;
+  }
+}
+
+}  // namespace
