@@ -1,6 +1,7 @@
 #include "server/deformation/make_deformation.h"
 
 #include "server/deformation/contact_surface.h"
+#include "server/deformation/insert_spring_deformation.h"
 #include "server/deformation/penalty_deformation.h"
 
 namespace hvss::deformation {
@@ -12,7 +13,7 @@ std::unique_ptr<DeformationMethod> make_deformation(const v1::Methods& methods) 
     case v1::DEFORMATION_CONTACT_SURFACE:
       return std::make_unique<ContactSurfaceDeformation>();
     case v1::DEFORMATION_INSERT_SPRING:
-      throw NotImplemented("deformation method 'insert_spring' is not implemented yet (issue #3)");
+      return std::make_unique<InsertSpringDeformation>(insert_spring_settings(methods));
     default:
       throw NotImplemented("unknown deformation method " + std::to_string(methods.deformation()));
   }

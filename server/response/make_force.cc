@@ -1,6 +1,9 @@
 #include "server/response/make_force.h"
 
+#include "server/deformation/insert_spring_deformation.h"
 #include "server/deformation/make_deformation.h"
+#include "server/response/deformable_model_force.h"
+#include "server/response/insert_spring_force.h"
 #include "server/response/penalty_force.h"
 
 namespace hvss::response {
@@ -11,9 +14,9 @@ std::unique_ptr<ForceMethod> make_force(const v1::Methods& methods) {
     case v1::FORCE_PENALTY:
       return std::make_unique<PenaltyForce>(methods.penalty_stiffness_n_per_m());
     case v1::FORCE_DEFORMABLE_MODEL:
-      throw NotImplemented("force method 'deformable_model' is not implemented yet (issue #3)");
+      return std::make_unique<DeformableModelForce>();
     case v1::FORCE_INSERT_SPRING:
-      throw NotImplemented("force method 'insert_spring' is not implemented yet (issue #3)");
+      return std::make_unique<InsertSpringForce>(deformation::insert_spring_settings(methods));
     default:
       throw NotImplemented("unknown force method " + std::to_string(methods.force()));
   }

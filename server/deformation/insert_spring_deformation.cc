@@ -1,0 +1,40 @@
+#include "server/deformation/insert_spring_deformation.h"
+
+namespace hvss::deformation {
+
+InsertSpringSettings insert_spring_settings(const v1::Methods& methods) {
+  InsertSpringSettings s;
+  if (methods.has_insert_spring_stiffness_n_per_m()) {
+    s.stiffness = methods.insert_spring_stiffness_n_per_m();
+  }
+  if (methods.has_insert_spring_release_distance()) {
+    s.release_distance = methods.insert_spring_release_distance();
+  }
+  if (methods.has_insert_spring_max_springs()) s.max_springs = methods.insert_spring_max_springs();
+  s.anchor = methods.deformation() == v1::DEFORMATION_INSERT_SPRING ? SpringAnchor::material
+                                                                    : SpringAnchor::balance;
+  return s;
+}
+
+void InsertSpringDeformation::apply(const ContactFrame& frame, tissue::MassPointModel& model) {
+  model.clear_external_forces();
+  last_total_.setZero();
+  const auto positions = model.positions();
+  springs_.update(frame, positions);
+  if (springs_.springs().empty()) return;
+  // Several springs share nodes: sum per node before setting (set_external_force overwrites).
+  std::vector<Eigen::Vector3d> forces(model.node_count(), Eigen::Vector3d::Zero());
+  std::vector<int> touched;
+  std::vector<bool> seen(model.node_count(), false);
+  for (const auto& [node, f] : springs_.node_forces(frame.tool_centre, positions)) {
+    if (!seen[node]) {
+      seen[node] = true;
+      touched.push_back(node);
+    }
+    forces[node] += f;
+    last_total_ += f;
+  }
+  for (int node : touched) model.set_external_force(node, forces[node]);
+}
+
+}  // namespace hvss::deformation
