@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   table3->add_flag("--json", json, "Print one JSON object instead of the table");
+  table3->fallthrough();  // --log-level after the subcommand
 
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   try {

@@ -64,7 +64,8 @@ nlohmann::json penetration(const SceneRun& run) {
       ++contact_steps;
     }
   }
-  return {{"max", max}, {"rms", contact_steps ? std::sqrt(sum_sq / contact_steps) : 0.0},
+  return {{"max", max},
+          {"rms", contact_steps ? std::sqrt(sum_sq / contact_steps) : 0.0},
           {"contact_steps", contact_steps}};
 }
 
@@ -85,9 +86,12 @@ nlohmann::json table3(const v1::Scene& scene, const Table3Options& o) {
   out["mapped"] = nlohmann::json::object();
   out["peak_force_n"] = nlohmann::json::object();
   for (const auto& [name, force] : kForces) {
-    spdlog::info("table3: deformation {} with force {}", v1::DeformationMethod_Name(o.deformation),
+    // A penalty force measures penetration, which the contact-surface deformation removes by
+    // construction (it would read 0 N): the penalty row runs with its own penalty deformation.
+    const auto deformation = force == v1::FORCE_PENALTY ? v1::DEFORMATION_PENALTY : o.deformation;
+    spdlog::info("table3: deformation {} with force {}", v1::DeformationMethod_Name(deformation),
                  name);
-    const auto run = run_press_tumour(scene, o.deformation, force);
+    const auto run = run_press_tumour(scene, deformation, force);
     const auto s = replay_at_haptic_rate(run, o);
     out["raw"][name] = to_json(haptics::force_variance(s.raw));
     out["mapped"][name] = to_json(haptics::force_variance(s.mapped));
@@ -98,7 +102,7 @@ nlohmann::json table3(const v1::Scene& scene, const Table3Options& o) {
     if (force == v1::FORCE_INSERT_SPRING) {
       out["smoothed"] = to_json(haptics::force_variance(s.smoothed));
       for (const auto& [dname, d] : kDeformations) {
-        if (d == o.deformation) out["penetration"][dname] = penetration(run);
+        if (d == deformation) out["penetration"][dname] = penetration(run);
       }
     }
   }

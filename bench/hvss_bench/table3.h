@@ -10,7 +10,9 @@
 namespace hvss::bench {
 
 struct Table3Options {
-  v1::DeformationMethod deformation = v1::DEFORMATION_CONTACT_SURFACE;  // the paper's
+  // Deformation of the deformable-model and insert-spring runs (the paper's); the penalty force
+  // always runs with penalty deformation.
+  v1::DeformationMethod deformation = v1::DEFORMATION_CONTACT_SURFACE;
   double haptic_rate_hz = 1000;
   double force_threshold = 2.0;  // N, the paper's map range
   int smooth_steps = 64;         // Algorithm II stepAmount (ticks)

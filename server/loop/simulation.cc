@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace hvss::loop {
@@ -33,7 +34,6 @@ StepResult Simulation::step(const Eigen::Vector3d& tool_target) {
   deformation::ContactFrame frame{tool_target, tissue_.tool.radius, pre.first_contact,
                                   std::move(pre.contacts), &tissue_.surfaces};
   out.contact = frame.in_contact();
-  out.penetration = frame.max_depth();
 
   // Deformation step (Sec. II-B), then the tissue advances by whole sub-steps.
   deformation_->apply(frame, tissue_.model);
@@ -42,6 +42,12 @@ StepResult Simulation::step(const Eigen::Vector3d& tool_target) {
   deformation_->after_tissue_step(frame, tissue_.model);
   for (int s = 0; s < static_cast<int>(tissue_.surfaces.size()); ++s) {
     tissue_.world.update(s, tissue_.model.positions());
+  }
+
+  // What the user sees: how deep the tool still is in the tissue after this step's deformation
+  // (Table I's "penetration"), not the depth the preprocessing found before it.
+  for (const auto& c : tissue_.world.sphere_contacts(tool_target, tissue_.tool.radius)) {
+    out.penetration = std::max(out.penetration, c.depth);
   }
 
   // Force-feedback step (Sec. II-C). A non-finite force never leaves the server.

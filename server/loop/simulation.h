@@ -21,8 +21,8 @@ struct StepResult {
   double time = 0;                // simulated time at the end of the step (s)
   Eigen::Vector3d tool{0, 0, 0};  // tool centre used this step (m)
   bool contact = false;
-  Eigen::Vector3d force{0, 0, 0};                // response force on the tool (N)
-  double penetration = 0;                        // deepest tool penetration into the tissue (m)
+  Eigen::Vector3d force{0, 0, 0};  // response force on the tool (N)
+  double penetration = 0;          // deepest tool penetration into the tissue after the step (m)
   std::optional<Eigen::Vector3d> first_contact;  // Algorithm I result when contact began
   bool tunnelled = false;
   bool finite = true;  // the tissue state is free of NaN/Inf
