@@ -19,14 +19,15 @@ PreprocessingResult preprocess(const CollisionWorld& world, const Eigen::Vector3
     // Both ends free: bisection cannot see a thin part crossed within the step; sweep for it.
     const auto toi = world.sweep(previous, current, r);
     if (!toi) return out;
-    out.tunnelled = true;
     // Step a little past the time of impact so the bracket's inside end is really inside.
     const double t = std::min(1.0, *toi + 1e-3);
     colliding = previous + t * (current - previous);
     if (!is_inside(colliding)) {
+      // A graze: the swept sphere touches the surface but never enters it. No tunnelling.
       out.first_contact = previous + *toi * (current - previous);
       return out;
     }
+    out.tunnelled = true;
   }
   const auto found =
       backtrack(previous, colliding, is_inside, settings.step_amount, settings.epsilon);
