@@ -1,6 +1,7 @@
 #include "bench/hvss_bench/scene_run.h"
 
 #include "server/loop/offline_run.h"
+#include "server/loop/press_path.h"
 #include "server/loop/trajectory.h"
 #include "server/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
@@ -10,20 +11,6 @@
 
 namespace hvss::bench {
 namespace {
-
-Eigen::Vector3d highest_point(const scene::TissueScene& t, const std::string& object) {
-  Eigen::Vector3d top(0, 0, -1e300);
-  for (const auto& s : t.surfaces) {
-    if (s.object != object) continue;
-    for (const auto& tri : s.triangles) {
-      for (auto v : tri) {
-        if (t.model.positions()[v].z() > top.z()) top = t.model.positions()[v];
-      }
-    }
-  }
-  if (top.z() == -1e300) throw std::runtime_error("the scene has no object '" + object + "'");
-  return top;
-}
 
 std::string upper(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -37,8 +24,7 @@ SceneRun run_press_tumour(v1::Scene scene, v1::DeformationMethod deformation,
   scene.mutable_methods()->set_deformation(deformation);
   scene.mutable_methods()->set_force(force);
   auto tissue = scene::build_tissue_scene(scene, scene::load_scene_meshes(scene));
-  const auto path =
-      loop::press_tumour(tissue.tool.start, highest_point(tissue, "tumour"), tissue.tool.radius);
+  const auto path = loop::press_tumour_path(tissue);
   loop::Simulation sim(scene, std::move(tissue));
   SceneRun run;
   run.period = sim.period();

@@ -7,6 +7,7 @@
 // case); BM_ServerStep/free with the tool in the air. Counter cpu_ms_per_sim_ms = CPU time per
 // iteration / server period; <= 1 means real time on one core.
 
+#include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
 #include "server/scene/scene_loader.h"
@@ -22,19 +23,6 @@ namespace {
 
 const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";
 
-Eigen::Vector3d tumour_top(const hvss::scene::TissueScene& t) {
-  Eigen::Vector3d top(0, 0, -1e9);
-  for (const auto& s : t.surfaces) {
-    if (s.object != "tumour") continue;
-    for (const auto& tri : s.triangles) {
-      for (auto v : tri) {
-        if (t.model.positions()[v].z() > top.z()) top = t.model.positions()[v];
-      }
-    }
-  }
-  return top;
-}
-
 void run(benchmark::State& state, const std::string& deformation, const std::string& force,
          bool pressed) {
   spdlog::set_level(spdlog::level::warn);
@@ -49,8 +37,7 @@ void run(benchmark::State& state, const std::string& deformation, const std::str
   scene.mutable_methods()->set_deformation(d);
   scene.mutable_methods()->set_force(f);
   auto tissue = hvss::scene::build_tissue_scene(scene, hvss::scene::load_scene_meshes(scene));
-  const auto path =
-      hvss::loop::press_tumour(tissue.tool.start, tumour_top(tissue), tissue.tool.radius);
+  const auto path = hvss::loop::press_tumour_path(tissue);
   hvss::loop::Simulation sim(scene, std::move(tissue));
   // Walk the path to the pressed pose (t = 2.3 s) or stay at the start.
   const double hold = pressed ? 2.3 : 0.0;

@@ -2,6 +2,7 @@
 // regions start unstretched), the hilum holds, the tumour is tied to the kidney, and a press
 // along the built-in path deforms the tissue and lets it return to rest.
 
+#include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
 #include "server/scene/scene_loader.h"
@@ -21,19 +22,6 @@ double max_displacement(const hvss::tissue::MassPointModel& m) {
     d = std::max(d, (m.positions()[i] - m.rest_positions()[i]).norm());
   }
   return d;
-}
-
-Eigen::Vector3d highest_tumour_point(const hvss::scene::TissueScene& t) {
-  Eigen::Vector3d top(0, 0, -1e9);
-  for (const auto& s : t.surfaces) {
-    if (s.object != "tumour") continue;
-    for (const auto& tri : s.triangles) {
-      for (auto v : tri) {
-        if (t.model.positions()[v].z() > top.z()) top = t.model.positions()[v];
-      }
-    }
-  }
-  return top;
 }
 
 class KidneyScene : public testing::Test {
@@ -75,8 +63,7 @@ TEST_F(KidneyScene, BoundaryConditionsAndBindings) {
 
 TEST_F(KidneyScene, PressDeformsAndReleaseReturnsToRest) {
   auto tissue = hvss::scene::build_tissue_scene(scene_, hvss::scene::load_scene_meshes(scene_));
-  const auto path =
-      hvss::loop::press_tumour(tissue.tool.start, highest_tumour_point(tissue), tissue.tool.radius);
+  const auto path = hvss::loop::press_tumour_path(tissue);
   hvss::loop::Simulation sim(scene_, std::move(tissue));
   double peak_displacement = 0, peak_force_z = 0;
   while (sim.time() < path.duration() + 1.0) {
