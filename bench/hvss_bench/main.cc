@@ -1,9 +1,9 @@
 // hvss-bench: the project's experiments, one subcommand each.
 //   table3   the paper's Table III (force variance per method, map, smooth; penetration)
 
-#include "bench/hvss_bench/scene_run.h"
 #include "bench/hvss_bench/table3.h"
 #include "common/cli/command_line.h"
+#include "server/scene/method_names.h"
 #include "server/scene/scene_loader.h"
 
 #include <spdlog/spdlog.h>
@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   auto* table3 = app.add_subcommand("table3", "The paper's Table III on the press_tumour path");
   table3->add_option("--scene", scene_file, "Scene file")->capture_default_str();
   table3->add_option("--deformation", deformation, "Deformation method of the force runs")
-      ->check(CLI::IsMember({"penalty", "contact_surface", "insert_spring"}))
+      ->check(CLI::IsMember(hvss::scene::deformation_methods()))
       ->capture_default_str();
   table3->add_option("--smooth-steps", t3.smooth_steps, "Algorithm II stepAmount (haptic ticks)")
       ->check(CLI::Range(1, 1000))
@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   try {
     if (*table3) {
       const auto scene = hvss::scene::load_scene(scene_file);
-      t3.deformation = hvss::bench::deformation_by_name(deformation);
+      t3.deformation = hvss::scene::deformation_methods().at(deformation);
       const auto result = hvss::bench::table3(scene, t3);
       std::cout << (json ? result.dump() + "\n" : hvss::bench::format_table3(result));
     }

@@ -22,8 +22,4 @@ struct SceneRun {
 SceneRun run_press_tumour(v1::Scene scene, v1::DeformationMethod deformation,
                           v1::ForceMethod force);
 
-// "penalty" <-> DEFORMATION_PENALTY and so on; throws std::invalid_argument for unknown names.
-v1::DeformationMethod deformation_by_name(const std::string& name);
-v1::ForceMethod force_by_name(const std::string& name);
-
 }  // namespace hvss::bench

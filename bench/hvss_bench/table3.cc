@@ -5,6 +5,7 @@
 #include "common/haptics/force_map.h"
 #include "common/haptics/force_smoother.h"
 #include "common/haptics/force_variance.h"
+#include "server/scene/method_names.h"
 
 #include <spdlog/spdlog.h>
 
@@ -69,15 +70,6 @@ nlohmann::json penetration(const SceneRun& run) {
           {"contact_steps", contact_steps}};
 }
 
-const std::map<std::string, v1::ForceMethod> kForces{
-    {"penalty", v1::FORCE_PENALTY},
-    {"deformable_model", v1::FORCE_DEFORMABLE_MODEL},
-    {"insert_spring", v1::FORCE_INSERT_SPRING}};
-const std::map<std::string, v1::DeformationMethod> kDeformations{
-    {"penalty", v1::DEFORMATION_PENALTY},
-    {"contact_surface", v1::DEFORMATION_CONTACT_SURFACE},
-    {"insert_spring", v1::DEFORMATION_INSERT_SPRING}};
-
 }  // namespace
 
 nlohmann::json table3(const v1::Scene& scene, const Table3Options& o) {
@@ -85,7 +77,7 @@ nlohmann::json table3(const v1::Scene& scene, const Table3Options& o) {
   out["raw"] = nlohmann::json::object();
   out["mapped"] = nlohmann::json::object();
   out["peak_force_n"] = nlohmann::json::object();
-  for (const auto& [name, force] : kForces) {
+  for (const auto& [name, force] : scene::force_methods()) {
     // A penalty force measures penetration, which the contact-surface deformation removes by
     // construction (it would read 0 N): the penalty row runs with its own penalty deformation.
     const auto deformation = force == v1::FORCE_PENALTY ? v1::DEFORMATION_PENALTY : o.deformation;
@@ -101,13 +93,13 @@ nlohmann::json table3(const v1::Scene& scene, const Table3Options& o) {
     // The paper's system: its deformation with insert-spring force, mapped and smoothed.
     if (force == v1::FORCE_INSERT_SPRING) {
       out["smoothed"] = to_json(haptics::force_variance(s.smoothed));
-      for (const auto& [dname, d] : kDeformations) {
+      for (const auto& [dname, d] : scene::deformation_methods()) {
         if (d == deformation) out["penetration"][dname] = penetration(run);
       }
     }
   }
   // Penetration of the other deformation methods, each with the paper's insert-spring force.
-  for (const auto& [dname, d] : kDeformations) {
+  for (const auto& [dname, d] : scene::deformation_methods()) {
     if (d == o.deformation) continue;
     spdlog::info("table3: penetration of deformation {}", dname);
     out["penetration"][dname] = penetration(run_press_tumour(scene, d, v1::FORCE_INSERT_SPRING));

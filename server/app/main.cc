@@ -12,6 +12,7 @@
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
 #include "server/network/networked_server.h"
+#include "server/scene/method_names.h"
 #include "server/scene/scene_loader.h"
 #include "server/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
@@ -25,18 +26,6 @@
 #include <map>
 
 namespace {
-
-using hvss::v1::DeformationMethod;
-using hvss::v1::ForceMethod;
-
-const std::map<std::string, DeformationMethod> kDeformations{
-    {"penalty", hvss::v1::DEFORMATION_PENALTY},
-    {"contact_surface", hvss::v1::DEFORMATION_CONTACT_SURFACE},
-    {"insert_spring", hvss::v1::DEFORMATION_INSERT_SPRING}};
-const std::map<std::string, ForceMethod> kForces{
-    {"penalty", hvss::v1::FORCE_PENALTY},
-    {"deformable_model", hvss::v1::FORCE_DEFORMABLE_MODEL},
-    {"insert_spring", hvss::v1::FORCE_INSERT_SPRING}};
 
 nlohmann::json describe(const hvss::scene::SceneMeshes& meshes) {
   nlohmann::json objects = nlohmann::json::array();
@@ -122,9 +111,9 @@ int main(int argc, char** argv) {
   app.add_option("--trace", trace_file, "Write one CSV row per server step");
   app.add_option("--summary-json", summary_file, "Write a JSON summary of the run");
   app.add_option("--deformation", deformation, "Override the scene's deformation method")
-      ->check(CLI::IsMember(kDeformations));
+      ->check(CLI::IsMember(hvss::scene::deformation_methods()));
   app.add_option("--force", force, "Override the scene's force-feedback method")
-      ->check(CLI::IsMember(kForces));
+      ->check(CLI::IsMember(hvss::scene::force_methods()));
   app.add_option("--domain", net.domain, "Networked: DDS domain id")->capture_default_str();
   app.add_option("--session", net.session, "Networked: session name (the DDS partition)")
       ->capture_default_str();
@@ -141,8 +130,8 @@ int main(int argc, char** argv) {
   try {
     auto scene = hvss::scene::load_scene(scene_file);
     if (!deformation.empty())
-      scene.mutable_methods()->set_deformation(kDeformations.at(deformation));
-    if (!force.empty()) scene.mutable_methods()->set_force(kForces.at(force));
+      scene.mutable_methods()->set_deformation(hvss::scene::deformation_methods().at(deformation));
+    if (!force.empty()) scene.mutable_methods()->set_force(hvss::scene::force_methods().at(force));
     const auto meshes = hvss::scene::load_scene_meshes(scene);
     if (describe_only) {
       std::cout << describe(meshes).dump() << '\n';

@@ -1,0 +1,21 @@
+#include "server/scene/method_names.h"
+
+namespace hvss::scene {
+
+const std::map<std::string, v1::DeformationMethod>& deformation_methods() {
+  static const std::map<std::string, v1::DeformationMethod> names{
+      {"penalty", v1::DEFORMATION_PENALTY},
+      {"contact_surface", v1::DEFORMATION_CONTACT_SURFACE},
+      {"insert_spring", v1::DEFORMATION_INSERT_SPRING}};
+  return names;
+}
+
+const std::map<std::string, v1::ForceMethod>& force_methods() {
+  static const std::map<std::string, v1::ForceMethod> names{
+      {"penalty", v1::FORCE_PENALTY},
+      {"deformable_model", v1::FORCE_DEFORMABLE_MODEL},
+      {"insert_spring", v1::FORCE_INSERT_SPRING}};
+  return names;
+}
+
+}  // namespace hvss::scene
