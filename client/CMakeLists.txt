@@ -9,7 +9,9 @@ add_library(hvss_client STATIC
   device/replay_device.cc
   device/simulated_phantom.cc
   render/local_contact_model.cc
+  servo/feedback_watchdog.cc
   servo/force_safety.cc
+  servo/passivity_controller.cc
   servo/servo_loop.cc
   servo/trace_writer.cc)
 target_include_directories(hvss_client PUBLIC ${PROJECT_SOURCE_DIR})
@@ -33,7 +35,7 @@ if(HVSS_WITH_OPENHAPTICS)
 endif()
 target_compile_definitions(hvss_client PRIVATE HVSS_WITH_OPENHAPTICS=${_hvss_openhaptics})
 
-add_library(hvss_client_network STATIC network/client_network.cc)
+add_library(hvss_client_network STATIC network/client_network.cc network/mesh_receiver.cc)
 target_include_directories(hvss_client_network PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hvss_client_network PUBLIC hvss_client hvss_transport Threads::Threads)
 

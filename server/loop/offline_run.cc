@@ -21,11 +21,11 @@ double thread_cpu_seconds() {
 
 StepObserver csv_trace(std::ostream& out) {
   out << "time_s,tool_x_m,tool_y_m,tool_z_m,contact,force_x_n,force_y_n,force_z_n,"
-         "penetration_m,step_us\n";
+         "penetration_m,step_us,cg_iterations\n";
   return [&out](const StepResult& r, double us) {
     out << r.time << ',' << r.tool.x() << ',' << r.tool.y() << ',' << r.tool.z() << ','
         << (r.contact ? 1 : 0) << ',' << r.force.x() << ',' << r.force.y() << ',' << r.force.z()
-        << ',' << r.penetration << ',' << us << '\n';
+        << ',' << r.penetration << ',' << us << ',' << r.cg_iterations << '\n';
   };
 }
 

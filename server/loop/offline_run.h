@@ -30,7 +30,7 @@ OfflineSummary run_offline(Simulation& sim, const Trajectory& path,
                            const StepObserver& observe = {});
 
 // An observer that writes one CSV row per step to `out` (writes the header now):
-// time_s, tool_x/y/z_m, contact, force_x/y/z_n, penetration_m, step_us.
+// time_s, tool_x/y/z_m, contact, force_x/y/z_n, penetration_m, step_us, cg_iterations.
 StepObserver csv_trace(std::ostream& out);
 
 }  // namespace hvss::loop

@@ -38,7 +38,10 @@ StepResult Simulation::step(const Eigen::Vector3d& tool_target) {
   // Deformation step (Sec. II-B), then the tissue advances by whole sub-steps.
   deformation_->apply(frame, tissue_.model);
   const double dt = period_ / substeps_;
-  for (int i = 0; i < substeps_; ++i) tissue_.model.step(dt);
+  for (int i = 0; i < substeps_; ++i) {
+    tissue_.model.step(dt);
+    out.cg_iterations += tissue_.model.last_step_stats().cg_iterations;
+  }
   deformation_->after_tissue_step(frame, tissue_.model);
   for (int s = 0; s < static_cast<int>(tissue_.surfaces.size()); ++s) {
     tissue_.world.update(s, tissue_.model.positions());

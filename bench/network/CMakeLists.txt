@@ -1,0 +1,1 @@
+# bench/network: mesh delta bandwidth, round trip beside ddsperf (issue #4).

@@ -1,0 +1,1 @@
+#include "client/network/mesh_receiver.h"

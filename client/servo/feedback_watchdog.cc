@@ -1,0 +1,1 @@
+#include "client/servo/feedback_watchdog.h"

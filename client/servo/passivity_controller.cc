@@ -1,0 +1,1 @@
+#include "client/servo/passivity_controller.h"

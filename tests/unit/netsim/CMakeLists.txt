@@ -1,0 +1,1 @@
+# tests/unit/netsim: delay line on a virtual clock (issue #5).

@@ -1,0 +1,1 @@
+# tests/unit/stability: client stability under latency (issue #5): watchdog, passivity guard.
