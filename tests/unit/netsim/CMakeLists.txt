@@ -1,1 +1,11 @@
 # tests/unit/netsim: delay line on a virtual clock (issue #5).
+hvss_add_test(NAME netsim_test
+  SOURCES delay_line_test.cc delay_trace_test.cc
+  LIBS hvss_netsim
+  LABELS unit)
+
+# Separate executable: it replaces the global operator new to count allocations.
+hvss_add_test(NAME netsim_alloc_test
+  SOURCES delay_line_alloc_test.cc
+  LIBS hvss_netsim
+  LABELS unit)
