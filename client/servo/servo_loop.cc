@@ -31,6 +31,13 @@ ForceSafetyConfig safety_config(const device::HapticDevice& device, const ServoC
   return {device.limits().max_force, config.max_force_rate, checked_period(config.rate_hz)};
 }
 
+PassivityConfig passivity_config(const device::HapticDevice& device, const ServoConfig& config) {
+  PassivityConfig c = config.passivity;
+  c.period_s = checked_period(config.rate_hz);
+  c.max_force = device.limits().max_force;
+  return c;
+}
+
 }  // namespace
 
 bool is_finite(const Feedback& f) noexcept { return finite(f.force) && render::is_finite(f.model); }
@@ -50,11 +57,15 @@ ServoLoop::ServoLoop(device::HapticDevice& device, const ServoConfig& config, Co
       map_(config.map),
       common_force_(config.common_force),
       smoother_(config.smooth_steps),
+      watchdog_(config.watchdog),
+      passivity_(passivity_config(device, config)),
       safety_(safety_config(device, config)) {}
 
-void ServoLoop::accept(const Feedback& fb) noexcept {
+void ServoLoop::accept(const Feedback& fb, std::int64_t now_ns) noexcept {
   last_feedback_seq_ = fb.seq;
   last_receive_ns_ = fb.receive_time_ns;
+  last_command_seq_ = fb.command_seq;
+  last_command_time_ns_ = fb.command_device_time_ns;
   if (!is_finite(fb)) {
     ++rejected_;
     feedback_fault_ = true;
@@ -65,6 +76,7 @@ void ServoLoop::accept(const Feedback& fb) noexcept {
     return;
   }
   ++accepted_;
+  watchdog_.feedback(now_ns);  // a bad packet is no sign of a live server
   const bool local = config_.use_local_model && fb.model.valid;
   // Local-model path: fade to the new model (or out, to no force).
   blender_.set_target(local ? fb.model : render::LocalContactModel{});
@@ -87,7 +99,8 @@ const TraceRow& ServoLoop::tick(std::int64_t now_ns) noexcept {
   if (sink_ != nullptr && !state.fault) sink_->publish(command);
 
   feedback_fault_ = false;
-  if (feedback_.take() && feedback_.latest().seq != last_feedback_seq_) accept(feedback_.latest());
+  if (feedback_.take() && feedback_.latest().seq != last_feedback_seq_)
+    accept(feedback_.latest(), now_ns);
 
   blender_.tick();
   const Eigen::Vector3d local = blender_.evaluate(state.position);
@@ -97,6 +110,12 @@ const TraceRow& ServoLoop::tick(std::int64_t now_ns) noexcept {
   const Eigen::Vector3d mapped_local = map(local);
   const Eigen::Vector3d smoothed = smoother_.tick();
 
+  // Watchdog: scale only, never extrapolate (feedback_watchdog.h).
+  const double scale = config_.watchdog_enabled ? watchdog_.update(now_ns) : 1.0;
+  Eigen::Vector3d guarded = scale * (mapped_local + smoothed);
+  // Passivity guard on the device port (passivity_controller.h), before the safety stage.
+  if (config_.passivity_enabled) guarded = passivity_.apply(guarded, state.velocity);
+
   Eigen::Vector3d force;
   if (state.fault) {
     ++device_faults_;
@@ -104,8 +123,9 @@ const TraceRow& ServoLoop::tick(std::int64_t now_ns) noexcept {
   } else if (feedback_fault_) {
     force = safety_.fault();
   } else {
-    force = safety_.apply(mapped_local + smoothed);
+    force = safety_.apply(guarded);
   }
+  if (config_.passivity_enabled) passivity_.written(force);  // what the device really holds
   device_.write(force);
 
   peak_force_ = std::max(peak_force_, force.norm());
@@ -120,6 +140,11 @@ const TraceRow& ServoLoop::tick(std::int64_t now_ns) noexcept {
   row_.response = arr(response);
   row_.mapped = arr(mapped_local + mapped_response_);
   row_.device = arr(force);
+  row_.model_age_ms =
+      last_command_seq_ == 0 ? -1.0 : static_cast<double>(now_ns - last_command_time_ns_) * 1e-6;
+  row_.watchdog_scale = scale;
+  row_.energy_j = config_.passivity_enabled ? passivity_.energy() : 0.0;
+  row_.damping_ns_m = config_.passivity_enabled ? passivity_.damping() : 0.0;
   return row_;
 }
 

@@ -3,7 +3,8 @@
 //   device.read() -> publish ToolCommand (CommandSink) -> take the latest Feedback (TripleBuffer,
 //   filled by the network thread) -> local contact model at the CURRENT position -> map (Eq. 1,
 //   haptics::ForceMap, commonForce from haptics::CommonForceEstimator) -> smooth (Algorithm II,
-//   haptics::ForceSmoother) -> safety (force_safety.h) -> device.write().
+//   haptics::ForceSmoother) -> watchdog scale (feedback_watchdog.h) -> passivity controller
+//   (passivity_controller.h) -> safety (force_safety.h) -> device.write().
 //
 // Two paths through map and smooth, chosen per feedback packet:
 //  * LOCAL MODEL (use_local_model and the packet's model is valid): the model is cross-faded in
@@ -19,6 +20,13 @@
 // A feedback packet with any non-finite number is a server fault: both paths drop to zero at once
 // and the device gets zero force on that tick (counted in rejected_feedback()).
 //
+// Watchdog and passivity guard (issue #5) are off by default: a ServoConfig{} loop renders the
+// latest packet indefinitely, as the #4 tests (one packet, seconds of ticks) expect. Turn them on
+// for networked runs. The watchdog is fed the servo time at which each new feedback seq is first
+// seen by the tick (within one tick of its receive stamp, and on the tick's own clock whatever
+// clock the network thread stamped with). The passivity controller gets the device velocity and
+// the device's max force, and is told the force safety actually let through (its rate limit).
+//
 // The commonForce estimate is fed with the unmapped response magnitude every tick (time in
 // contact), and the map follows it when adaptive_common_force is on.
 //
@@ -27,7 +35,9 @@
 
 #include "client/device/haptic_device.h"
 #include "client/render/local_contact_model.h"
+#include "client/servo/feedback_watchdog.h"
 #include "client/servo/force_safety.h"
+#include "client/servo/passivity_controller.h"
 #include "client/servo/servo_messages.h"
 #include "common/concurrency/spsc_ring.h"
 #include "common/concurrency/triple_buffer.h"
@@ -52,6 +62,10 @@ struct ServoConfig {
   haptics::CommonForceEstimatorConfig common_force;
   int smooth_steps = haptics::ForceSmoother::kDefaultStepAmount;
   double max_force_rate = 1.0;  // N/ms (force_safety.h); max force comes from device.limits()
+  bool watchdog_enabled = false;
+  FeedbackWatchdogConfig watchdog;
+  bool passivity_enabled = false;
+  PassivityConfig passivity;  // period_s and max_force are replaced by rate_hz and the device's
 };
 
 // One row of the servo trace (trace_writer.h writes them as CSV).
@@ -64,6 +78,10 @@ struct TraceRow {
   std::array<double, 3> response{};  // N, unmapped: local model at x + response-force path
   std::array<double, 3> mapped{};    // N, after map, before smooth
   std::array<double, 3> device{};    // N, written to the device (after smooth and safety)
+  double model_age_ms = -1;          // now - device time of the command the feedback used; -1: none
+  double watchdog_scale = 1;         // force scale of the watchdog (1 when it is off)
+  double energy_j = 0;               // passivity observer energy E (0 when the guard is off)
+  double damping_ns_m = 0;           // passivity controller damping this tick, N s/m
 };
 
 class ServoLoop {
@@ -90,9 +108,11 @@ class ServoLoop {
   const haptics::ForceMap& map() const noexcept { return map_; }
   const render::ContactModelBlender& blender() const noexcept { return blender_; }
   const haptics::ForceSmoother& smoother() const noexcept { return smoother_; }
+  const FeedbackWatchdog& watchdog() const noexcept { return watchdog_; }
+  const PassivityController& passivity() const noexcept { return passivity_; }
 
  private:
-  void accept(const Feedback& feedback) noexcept;
+  void accept(const Feedback& feedback, std::int64_t now_ns) noexcept;
   Eigen::Vector3d map(const Eigen::Vector3d& f) const noexcept {
     return config_.map_enabled ? map_.apply(f) : f;
   }
@@ -106,12 +126,16 @@ class ServoLoop {
   haptics::ForceMap map_;
   haptics::CommonForceEstimator common_force_;
   haptics::ForceSmoother smoother_;
+  FeedbackWatchdog watchdog_;
+  PassivityController passivity_;
   ForceSafety safety_;
   haptics::ForceVarianceAccumulator variance_;
 
   std::uint64_t ticks_ = 0;
   std::uint64_t last_feedback_seq_ = 0;
   std::int64_t last_receive_ns_ = 0;
+  std::uint64_t last_command_seq_ = 0;  // the command the feedback in use was computed from
+  std::int64_t last_command_time_ns_ = 0;
   bool feedback_fault_ = false;  // set by accept() for the tick it happens in
   Eigen::Vector3d response_force_ = Eigen::Vector3d::Zero();  // response-force path, unmapped
   Eigen::Vector3d mapped_response_ = Eigen::Vector3d::Zero();

@@ -26,6 +26,8 @@ void write_trace_row(std::ostream& out, const TraceRow& r) {
   put(out, r.feedback_age_ms);
   for (const auto* v : {&r.response, &r.mapped, &r.device})
     for (double f : *v) out << ',', put(out, f);
+  for (double x : {r.model_age_ms, r.watchdog_scale, r.energy_j, r.damping_ns_m})
+    out << ',', put(out, x);
   out << '\n';
 }
 

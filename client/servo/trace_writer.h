@@ -10,6 +10,10 @@
 //   response_{x,y,z}_n              unmapped force: local model at x + response-force path
 //   mapped_{x,y,z}_n                after the map step, before smoothing
 //   device_{x,y,z}_n                written to the device (after smoothing and safety)
+//   model_age_ms                    now minus the device time of the command the feedback used
+//                                   (round trip + server; -1: none)
+//   watchdog_scale                  feedback watchdog force scale (1: off or fresh)
+//   energy_j, damping_ns_m          passivity observer energy and controller damping (0: off)
 // replay_device.h reads t_s, x_m, y_m, z_m back.
 
 #include "client/servo/servo_loop.h"
@@ -24,7 +28,8 @@ namespace hvss::servo {
 
 inline constexpr const char* kTraceHeader =
     "t_s,x_m,y_m,z_m,command_seq,feedback_seq,feedback_age_ms,response_x_n,response_y_n,"
-    "response_z_n,mapped_x_n,mapped_y_n,mapped_z_n,device_x_n,device_y_n,device_z_n";
+    "response_z_n,mapped_x_n,mapped_y_n,mapped_z_n,device_x_n,device_y_n,device_z_n,model_age_ms,"
+    "watchdog_scale,energy_j,damping_ns_m";
 
 void write_trace_row(std::ostream& out, const TraceRow& row);
 
