@@ -9,6 +9,11 @@
 //                                     client/network/client_network.h. With --device sim the hand
 //                                     follows the scene's press_tumour path (server/loop/
 //                                     press_path.h, the same path the server's offline run uses).
+//   --mesh, --mesh-out FILE           networked: also rebuild the server's meshes from its
+//                                     keyframes and deltas (client/network/mesh_receiver.h) and
+//                                     report the receiver's counts in the summary; --mesh-out
+//                                     writes the reconstruction at the end, after waiting up to
+//                                     --mesh-wait s for the server's final mesh step.
 // Frames: with --server, device coordinates ARE scene coordinates (m); the scene's tool start
 // (25, 5, 32) mm lies inside the PHANToM Desktop's workspace. A device-to-scene transform (offset,
 // scale, rotation) is future work.
@@ -17,6 +22,7 @@
 #include "client/device/make_device.h"
 #include "client/device/replay_device.h"
 #include "client/network/client_network.h"
+#include "client/network/mesh_receiver.h"
 #include "client/render/local_contact_model.h"
 #include "client/servo/servo_loop.h"
 #include "client/servo/trace_writer.h"
@@ -111,6 +117,35 @@ void write_json(const std::string& file, const nlohmann::json& j) {
   out << j.dump(2) << '\n';
 }
 
+nlohmann::json counts_json(const std::array<uint64_t, hvss::client::kMeshResultCount>& counts) {
+  nlohmann::json j = nlohmann::json::object();
+  for (std::size_t r = 1; r < counts.size(); ++r) {
+    j[hvss::client::to_string(static_cast<hvss::client::MeshResult>(r))] = counts[r];
+  }
+  return j;
+}
+
+nlohmann::json mesh_stats_json(const hvss::client::MeshSubscriberSnapshot& m, bool final_step) {
+  nlohmann::json objects = nlohmann::json::array();
+  for (const auto& o : m.meshes) {
+    objects.push_back({{"id", o.object_id},
+                       {"name", o.object},
+                       {"step", o.step},
+                       {"in_sync", o.in_sync},
+                       {"vertices", o.vertex_count}});
+  }
+  return {{"keyframes_applied", m.stats.keyframes_applied},
+          {"deltas_applied", m.stats.deltas_applied},
+          {"resyncs", m.stats.resyncs},
+          {"keyframes_rejected", counts_json(m.stats.keyframes_rejected)},
+          {"deltas_rejected", counts_json(m.stats.deltas_rejected)},
+          {"transport_dropped",
+           {{"MeshKeyframe", m.keyframe_drops.total()}, {"MeshDelta", m.delta_drops.total()}}},
+          {"server_step", m.server_step},
+          {"at_final_step", final_step},
+          {"objects", objects}};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -121,9 +156,10 @@ int main(int argc, char** argv) {
   std::string local_model = "none";
   double duration = 5.0;
   bool virtual_clock = false, no_map = false, server = false;
-  std::string scene_file;
+  std::string scene_file, mesh_out;
   hvss::client::ClientNetworkOptions net;
-  double wait_server = 10.0;
+  double wait_server = 10.0, mesh_wait = 5.0;
+  bool mesh = false;
   app.add_option("--device", device_name, "Device back-end")
       ->check(CLI::IsMember(hvss::device::device_names()))
       ->capture_default_str();
@@ -150,8 +186,20 @@ int main(int argc, char** argv) {
                  "Networked: wait up to this long (s) for the server before starting")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_flag("--mesh", mesh, "Networked: rebuild the server's meshes and report the counts");
+  app.add_option("--mesh-out", mesh_out,
+                 "Networked: write the rebuilt meshes (JSON) at the end (implies --mesh)");
+  app.add_option("--mesh-wait", mesh_wait,
+                 "With --mesh-out: wait up to this long (s) for the server's final mesh step")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
+  if (!mesh_out.empty()) mesh = true;
+  if (mesh && !server) {
+    spdlog::error("--mesh / --mesh-out need --server");
+    return hvss::cli::kUsageError;
+  }
   if (server && device_name == "sim" && scene_file.empty()) {
     spdlog::error(
         "--server --device sim needs --scene FILE (the hand follows its press_tumour path)");
@@ -180,8 +228,11 @@ int main(int argc, char** argv) {
     auto device = hvss::device::make_device(device_name, device_options);
 
     std::unique_ptr<hvss::client::ClientNetwork> network;
+    std::unique_ptr<hvss::client::MeshSubscriber> meshes;
     if (server) {
       network = std::make_unique<hvss::client::ClientNetwork>(net);
+      // Before waiting for the server: its transient-local keyframes arrive during the wait.
+      if (mesh) meshes = std::make_unique<hvss::client::MeshSubscriber>(network->participant());
       spdlog::info("networked: domain {} session '{}' seat {}, waiting up to {} s for the server",
                    net.domain, net.session, net.seat, wait_server);
       // In short slices, so SIGINT/SIGTERM during the wait ends the run promptly.
@@ -243,6 +294,35 @@ int main(int argc, char** argv) {
           ns->round_trip_us_max, ns->round_trips);
     }
 
+    nlohmann::json mesh_json = nullptr;
+    if (meshes) {
+      // The servo loop is done: waiting here costs nothing but the process's exit time.
+      const bool final_step =
+          !mesh_out.empty() &&
+          meshes->wait_for_final_step(std::chrono::milliseconds(std::llround(mesh_wait * 1e3)));
+      const auto m = meshes->snapshot();
+      mesh_json = mesh_stats_json(m, final_step);
+      spdlog::info(
+          "mesh: {} keyframes and {} deltas applied, {} deltas rejected, {} resyncs, server step "
+          "{}{}",
+          m.stats.keyframes_applied, m.stats.deltas_applied, m.stats.deltas_rejected_total(),
+          m.stats.resyncs, m.server_step, final_step ? " (final)" : "");
+      if (!mesh_out.empty()) {
+        if (!final_step) spdlog::warn("mesh: the server's final mesh step was not reached");
+        nlohmann::json objects = nlohmann::json::array();
+        for (const auto& o : m.meshes) {
+          objects.push_back({{"id", o.object_id},
+                             {"name", o.object},
+                             {"step", o.step},
+                             {"in_sync", o.in_sync},
+                             {"positions", o.positions}});
+        }
+        write_json(
+            mesh_out,
+            {{"at_final_step", final_step}, {"server_step", m.server_step}, {"objects", objects}});
+      }
+    }
+
     spdlog::info(
         "{} ticks, {} overruns, tick work median {:.1f} us p99 {:.1f} us max {:.1f} us, lateness "
         "median {:.1f} us p99 {:.1f} us, peak device force {:.3f} N, dropped trace rows {}",
@@ -270,6 +350,7 @@ int main(int argc, char** argv) {
                                 {"local_model", local_model},
                                 {"server", server_json},
                                 {"round_trip_us", round_trip},
+                                {"mesh", mesh_json},
                                 {"accepted_feedback", loop.accepted_feedback()},
                                 {"stopped_early", stop.load()},
                                 {"virtual_clock", virtual_clock},

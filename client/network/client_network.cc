@@ -155,6 +155,8 @@ void ClientNetwork::network_thread() {
   }
 }
 
+const transport::Participant& ClientNetwork::participant() const { return impl_->participant; }
+
 ClientNetworkStats ClientNetwork::stats() const {
   ClientNetworkStats s;
   s.commands_sent = impl_->sent;

@@ -28,6 +28,10 @@
 #include <thread>
 #include <vector>
 
+namespace hvss::transport {
+class Participant;
+}
+
 namespace hvss::client {
 
 struct ClientNetworkOptions {
@@ -73,6 +77,10 @@ class ClientNetwork final : public servo::CommandSink {
 
   // Final after stop(); while running, the round-trip percentiles are not safe to read.
   ClientNetworkStats stats() const;
+
+  // The client's participant (domain + session), for further subscribers such as the mesh
+  // receiver (mesh_receiver.h); lives as long as this object.
+  const transport::Participant& participant() const;
 
   struct Impl;
 

@@ -51,7 +51,7 @@ void write_json(const std::string& file, const nlohmann::json& j) {
 // killing the process: a signal ends the run cleanly with a summary and exit code 0.
 int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& meshes,
                   const hvss::network::NetworkedServerOptions& options,
-                  const std::string& summary_file) {
+                  const std::string& summary_file, const std::string& final_mesh_file) {
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
@@ -78,17 +78,37 @@ int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& 
                 {"step_us",
                  {{"median", s.step_us_median}, {"p99", s.step_us_p99}, {"max", s.step_us_max}}},
                 {"overruns", s.overruns},
+                {"schedule",
+                 {{"period_s", s.period_s},
+                  {"periods", s.periods},
+                  {"skipped_periods", s.skipped_periods},
+                  {"elapsed_s", s.schedule_elapsed_s}}},
                 {"commands_received", s.commands_received},
                 {"last_command_seq", s.last_command_seq},
                 {"feedback_sent", s.feedback_sent},
                 {"write_failures", s.write_failures},
                 {"mesh_keyframes_sent", s.mesh_keyframes_sent},
                 {"mesh_deltas_sent", s.mesh_deltas_sent},
+                {"mesh_keyframe_bytes", s.mesh_keyframe_bytes},
+                {"mesh_delta_bytes", s.mesh_delta_bytes},
+                {"final_mesh_step", s.final_mesh_step},
                 {"contact_steps", s.contact_steps},
                 {"peak_force_n", s.peak_force_n},
                 {"non_finite_steps", s.non_finite_steps},
                 {"dropped", s.dropped},
                 {"stopped_by_signal", s.stopped_by_signal}});
+  }
+  if (!final_mesh_file.empty()) {
+    // Exact (double) positions at the step of each object's last mesh message, for checking a
+    // receiver's reconstruction against the codec's bound (tests/integration/mesh_sync_test.cc).
+    nlohmann::json objects = nlohmann::json::array();
+    for (const auto& m : s.final_meshes) {
+      objects.push_back(
+          {{"id", m.object_id}, {"name", m.object}, {"step", m.step}, {"positions", m.positions}});
+    }
+    write_json(final_mesh_file, {{"step", s.final_mesh_step},
+                                 {"error_bound_m", s.mesh_error_bound_m},
+                                 {"objects", objects}});
   }
   return s.non_finite_steps == 0 ? 0 : 3;
 }
@@ -99,7 +119,7 @@ int main(int argc, char** argv) {
   CLI::App app{"hvss-server: the hybrid collision response on a scene (Li, Gu, Zhang et al.)",
                "hvss-server"};
   std::string scene_file, trajectory = "press_tumour", trace_file, summary_file, log_level = "info";
-  std::string deformation, force;
+  std::string deformation, force, final_mesh_file;
   bool describe_only = false, offline = false;
   hvss::network::NetworkedServerOptions net;
   app.add_option("--scene", scene_file, "Scene file (protobuf text format)")->required();
@@ -124,6 +144,12 @@ int main(int argc, char** argv) {
                  "Networked: MeshDelta rate, Hz (0: keyframes only)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--keyframe-interval", net.keyframe_interval_s,
+                 "Networked: seconds between MeshKeyframes (0: only at start)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--final-mesh", final_mesh_file,
+                 "Networked: write the exact final positions of every object (JSON) at the end");
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
 
@@ -137,7 +163,7 @@ int main(int argc, char** argv) {
       std::cout << describe(meshes).dump() << '\n';
       return 0;
     }
-    if (!offline) return run_networked(scene, meshes, net, summary_file);
+    if (!offline) return run_networked(scene, meshes, net, summary_file, final_mesh_file);
     auto tissue = hvss::scene::build_tissue_scene(scene, meshes);
     const auto path = trajectory == "press_tumour" ? hvss::loop::press_tumour_path(tissue)
                                                    : hvss::loop::load_trajectory(trajectory);

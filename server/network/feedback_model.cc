@@ -1,6 +1,10 @@
 #include "server/network/feedback_model.h"
 
-#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
 
 namespace hvss::network {
 namespace {
@@ -11,13 +15,67 @@ void set(v1::Vec3& v, const Eigen::Vector3d& x) {
   v.set_z(x.z());
 }
 
+bool valid_contact(const loop::StepResult& step) {
+  return step.contact && step.force.allFinite() && step.force.norm() > kMinContactForceN;
+}
+
 }  // namespace
 
-void fill_contact_model(const loop::StepResult& step, double stiffness_n_per_m,
+Eigen::Matrix3d project_to_device(const Eigen::Matrix3d& s,
+                                  const Eigen::Vector3d& device_max_n_per_m) {
+  const Eigen::Vector3d root = device_max_n_per_m.cwiseSqrt();
+  const Eigen::Vector3d inv_root = root.cwiseInverse();
+  // Whitened by the device limits, where "within the limits" is simply eigenvalues in [0, 1].
+  const Eigen::Matrix3d sym = 0.5 * (s + s.transpose());
+  const Eigen::Matrix3d m = inv_root.asDiagonal() * sym * inv_root.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
+  const Eigen::Vector3d clamped = eig.eigenvalues().cwiseMax(0.0).cwiseMin(1.0);
+  const Eigen::Matrix3d mc =
+      eig.eigenvectors() * clamped.asDiagonal() * eig.eigenvectors().transpose();
+  Eigen::Matrix3d out = root.asDiagonal() * mc * root.asDiagonal();
+  return 0.5 * (out + out.transpose());  // exactly symmetric despite rounding
+}
+
+ContactStiffnessEstimator::ContactStiffnessEstimator(ContactStiffnessSettings settings)
+    : settings_(settings) {}
+
+void ContactStiffnessEstimator::reset() {
+  have_previous_ = false;
+  a_.setZero();
+  b_.setZero();
+  s_.setZero();
+}
+
+const Eigen::Matrix3d& ContactStiffnessEstimator::update(const loop::StepResult& step) {
+  if (!valid_contact(step) || !step.tool.allFinite()) {
+    reset();
+    return s_;
+  }
+  if (have_previous_) {
+    const Eigen::Vector3d dx = step.tool - x_prev_;
+    const Eigen::Vector3d df = step.force - f_prev_;
+    const double keep = std::exp(-dx.norm() / settings_.memory_m);
+    a_ = keep * a_ + df * dx.transpose();
+    b_ = keep * b_ + dx * dx.transpose();
+  }
+  x_prev_ = step.tool;
+  f_prev_ = step.force;
+  have_previous_ = true;
+
+  const Eigen::Vector3d n = step.force.normalized();
+  const double lambda = settings_.prior_weight_m * settings_.prior_weight_m;
+  const Eigen::Matrix3d k0 = -settings_.prior_n_per_m * n * n.transpose();
+  // B + lambda I is symmetric positive definite (lambda > 0): the inverse always exists.
+  const Eigen::Matrix3d k =
+      (a_ + lambda * k0) * (b_ + lambda * Eigen::Matrix3d::Identity()).inverse();
+  s_ = project_to_device(-k, settings_.device_max_n_per_m);
+  if (!s_.allFinite()) s_.setZero();  // never send a non-finite model
+  return s_;
+}
+
+void fill_contact_model(const loop::StepResult& step, const Eigen::Matrix3d& stiffness,
                         double tool_radius_m, v1::LocalContactModel& out) {
-  const double magnitude = step.force.norm();
-  // Below a micro-newton the direction is noise: treat as no contact.
-  const bool valid = step.contact && magnitude > 1e-6;
+  const bool valid = valid_contact(step) && stiffness.allFinite();
   out.set_valid(valid);
   // Always 9 entries (the wire check accepts 0 or 9); the buffer is reused.
   if (out.stiffness_size() != 9) {
@@ -32,11 +90,11 @@ void fill_contact_model(const loop::StepResult& step, double stiffness_n_per_m,
     for (int i = 0; i < 9; ++i) out.set_stiffness(i, 0.0);
     return;
   }
-  const Eigen::Vector3d n = step.force / magnitude;
+  const Eigen::Vector3d n = step.force.normalized();
   set(*out.mutable_normal(), n);
   set(*out.mutable_contact_point(), step.tool - n * (tool_radius_m - step.penetration));
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out.set_stiffness(3 * r + c, -stiffness_n_per_m * n[r] * n[c]);
+    for (int c = 0; c < 3; ++c) out.set_stiffness(3 * r + c, -stiffness(r, c));
   }
 }
 

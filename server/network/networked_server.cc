@@ -7,6 +7,7 @@
 #include "common/transport/reader.h"
 #include "common/transport/writer.h"
 #include "server/network/feedback_model.h"
+#include "server/network/fixed_rate_schedule.h"
 
 #include <spdlog/spdlog.h>
 
@@ -62,7 +63,15 @@ struct MeshStream {
   int body = 0;
   transport::MeshDeltaEncoder encoder;
   std::vector<double> positions;
+  uint64_t last_step = 0;  // step of the last keyframe or delta written
 };
+
+// Step index of the k-th event of a `hz` stream on a `rate`-Hz step grid: rounding k * rate / hz
+// keeps the stream's average rate exact (60 Hz on a 500 Hz server alternates 8 and 9 steps)
+// instead of the nearest whole divisor's (62.5 Hz).
+uint64_t event_step(uint64_t k, double rate, double hz) {
+  return static_cast<uint64_t>(std::llround(static_cast<double>(k) * rate / hz));
+}
 
 class Server {
  public:
@@ -79,10 +88,14 @@ class Server {
         delta_writer_(participant_) {
     const double rate = scene.timing().server_rate_hz();
     period_ns_ = static_cast<int64_t>(std::llround(1e9 / rate));
-    mesh_every_ = options.mesh_rate_hz > 0
-                      ? std::max<uint64_t>(
-                            1, static_cast<uint64_t>(std::llround(rate / options.mesh_rate_hz)))
-                      : 0;
+    // Mesh events at most once per step.
+    mesh_hz_ = std::min(options.mesh_rate_hz, rate);
+    keyframe_hz_ =
+        options.keyframe_interval_s > 0 ? std::min(1.0 / options.keyframe_interval_s, rate) : 0.0;
+    next_mesh_step_ = mesh_hz_ > 0 ? std::max<uint64_t>(1, event_step(1, rate, mesh_hz_)) : 0;
+    next_keyframe_step_ =
+        keyframe_hz_ > 0 ? std::max<uint64_t>(1, event_step(1, rate, keyframe_hz_)) : 0;
+    summary_.mesh_error_bound_m = std::max(options.mesh_scale_m / 2, options.mesh_threshold_m);
     const std::size_t planned = options.duration_s > 0
                                     ? static_cast<std::size_t>(options.duration_s * rate * 1.1) + 16
                                     : kMaxUnplannedSamples;
@@ -105,7 +118,7 @@ class Server {
         "{}, seat {}, mesh deltas {}",
         options_.domain, options_.session, transport::to_string(domain_.config_source()),
         scene_.timing().server_rate_hz(), sim_.deformation_name(), sim_.force_name(), kSeat,
-        mesh_every_ ? fmt::format("at {} Hz", options_.mesh_rate_hz) : std::string("off"));
+        mesh_hz_ > 0 ? fmt::format("at {} Hz", mesh_hz_) : std::string("off"));
 
     const int64_t t0 = monotonic_ns();
     std::thread sim_thread([this, t0] { simulate(t0); });
@@ -113,6 +126,9 @@ class Server {
     stop_.store(true, std::memory_order_relaxed);
     sim_thread.join();
     const int64_t t1 = monotonic_ns();
+    // The simulation thread has ended: this thread now owns the mesh writers. Bring every
+    // receiver to the final step, then say which step that is.
+    publish_final_meshes(live_.steps.load());
     write_status(v1::SESSION_STOPPING, false);
 
     NetworkedServerSummary s = summary_;
@@ -145,6 +161,7 @@ class Server {
       m.encoder.reset(kf);
       if (keyframe_writer_.write(m.id, 0, kf) == transport::WriteStatus::kOk) {
         ++summary_.mesh_keyframes_sent;
+        summary_.mesh_keyframe_bytes += kf.ByteSizeLong();
       } else {
         ++summary_.write_failures;
       }
@@ -212,16 +229,18 @@ class Server {
   // Simulation thread: the only user of sim_, commands_.latest(), feedback_writer_ and
   // delta_writer_ while it runs.
   void simulate(int64_t t0) {
-    const double stiffness = scene_.methods().penalty_stiffness_n_per_m();
+    ContactStiffnessSettings stiffness_settings;
+    stiffness_settings.prior_n_per_m = scene_.methods().penalty_stiffness_n_per_m();
+    ContactStiffnessEstimator stiffness(stiffness_settings);
     const double radius = sim_.tissue().tool.radius;
     const Eigen::Vector3d start = sim_.tissue().tool.start;
     v1::Feedback fb;
     fb.set_seat(kSeat);
     v1::MeshDelta delta;
-    int64_t deadline = t0 + period_ns_;
+    FixedRateSchedule schedule(t0, period_ns_);
     uint64_t step = 0;
     while (!stop_.load(std::memory_order_relaxed)) {
-      const timespec ts = to_timespec(deadline);
+      const timespec ts = to_timespec(schedule.deadline());
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
       }
       const int64_t begin = monotonic_ns();
@@ -243,14 +262,14 @@ class Server {
       fb.set_command_device_time_ns(command_time);
       fb.set_server_step(step);
       set(*fb.mutable_force(), r.force);
-      fill_contact_model(r, stiffness, radius, *fb.mutable_model());
+      fill_contact_model(r, stiffness.update(r), radius, *fb.mutable_model());
       fb.set_server_time_ns(monotonic_ns());
       if (feedback_writer_.write(kSeat, step, fb) == transport::WriteStatus::kOk) {
         ++summary_.feedback_sent;
       } else {
         ++summary_.write_failures;
       }
-      if (mesh_every_ && step % mesh_every_ == 0) publish_deltas(step, delta);
+      publish_meshes(step, delta);
 
       const int64_t end = monotonic_ns();
       const auto ns = static_cast<uint64_t>(end - begin);
@@ -261,37 +280,70 @@ class Server {
       }
       live_.last_command_seq.store(command_seq, std::memory_order_relaxed);
       live_.steps.store(step, std::memory_order_relaxed);
-      deadline += period_ns_;
-      if (end > deadline) {
-        // Overrun: run the next step at once but skip whole missed periods, keeping the phase.
-        live_.overruns.fetch_add(1, std::memory_order_relaxed);
-        deadline += (end - deadline) / period_ns_ * period_ns_;
-      }
+      if (schedule.finish_step(end)) live_.overruns.fetch_add(1, std::memory_order_relaxed);
+      summary_.skipped_periods = schedule.skipped();
+      summary_.periods = schedule.periods();
+      summary_.schedule_elapsed_s = static_cast<double>(end - t0) * 1e-9;
+    }
+    summary_.period_s = static_cast<double>(period_ns_) * 1e-9;
+  }
+
+  // Simulation thread: a keyframe per object when one is due (it also replaces that step's
+  // delta), else a delta when one is due.
+  void publish_meshes(uint64_t step, v1::MeshDelta& delta) {
+    const double rate = scene_.timing().server_rate_hz();
+    bool keyframe = false, mesh = false;
+    if (next_keyframe_step_ && step >= next_keyframe_step_) {
+      keyframe = true;
+      while (next_keyframe_step_ <= step)
+        next_keyframe_step_ = event_step(++keyframes_, rate, keyframe_hz_);
+    }
+    if (next_mesh_step_ && step >= next_mesh_step_) {
+      mesh = true;
+      while (next_mesh_step_ <= step) next_mesh_step_ = event_step(++mesh_events_, rate, mesh_hz_);
+    }
+    if (!keyframe && !mesh) return;
+    for (auto& m : meshes_) {
+      flatten(sim_.tissue(), m.body, m.positions);
+      publish_mesh(m, step, keyframe, delta);
     }
   }
 
-  void publish_deltas(uint64_t step, v1::MeshDelta& delta) {
+  void publish_mesh(MeshStream& m, uint64_t step, bool keyframe, v1::MeshDelta& delta) {
+    // A displacement too large for a delta also falls back to a keyframe (resynchronises).
+    if (!keyframe && m.encoder.encode(step, m.positions, delta)) {
+      if (delta_writer_.write(m.id, step, delta) == transport::WriteStatus::kOk) {
+        ++summary_.mesh_deltas_sent;
+        summary_.mesh_delta_bytes += delta.ByteSizeLong();
+        m.last_step = step;
+      } else {
+        ++summary_.write_failures;
+      }
+      return;
+    }
+    transport::make_keyframe(m.id, sim_.tissue().model.body_name(m.body), step, m.positions,
+                             keyframe_);
+    m.encoder.reset(keyframe_);
+    if (keyframe_writer_.write(m.id, step, keyframe_) == transport::WriteStatus::kOk) {
+      ++summary_.mesh_keyframes_sent;
+      summary_.mesh_keyframe_bytes += keyframe_.ByteSizeLong();
+      m.last_step = step;
+    } else {
+      ++summary_.write_failures;
+    }
+  }
+
+  // Main thread after the simulation thread ended: a last delta to `step` for every object not
+  // there yet, and the exact final positions for the summary.
+  void publish_final_meshes(uint64_t step) {
+    v1::MeshDelta delta;
     for (auto& m : meshes_) {
       flatten(sim_.tissue(), m.body, m.positions);
-      if (m.encoder.encode(step, m.positions, delta)) {
-        if (delta_writer_.write(m.id, step, delta) == transport::WriteStatus::kOk) {
-          ++summary_.mesh_deltas_sent;
-        } else {
-          ++summary_.write_failures;
-        }
-      } else {
-        // A displacement too large for a delta: resynchronise the receivers with a keyframe.
-        v1::MeshKeyframe kf;
-        transport::make_keyframe(m.id, sim_.tissue().model.body_name(m.body), step, m.positions,
-                                 kf);
-        m.encoder.reset(kf);
-        if (keyframe_writer_.write(m.id, step, kf) == transport::WriteStatus::kOk) {
-          ++summary_.mesh_keyframes_sent;
-        } else {
-          ++summary_.write_failures;
-        }
-      }
+      if (step > m.last_step) publish_mesh(m, step, false, delta);
+      summary_.final_meshes.push_back(
+          {m.id, std::string(sim_.tissue().model.body_name(m.body)), m.last_step, m.positions});
     }
+    summary_.final_mesh_step = step;
   }
 
   loop::Simulation& sim_;
@@ -307,7 +359,10 @@ class Server {
   v1::SessionStatus status_;
   uint64_t status_seq_ = 0;
   int64_t period_ns_ = 0;
-  uint64_t mesh_every_ = 0;
+  double mesh_hz_ = 0, keyframe_hz_ = 0;
+  uint64_t next_mesh_step_ = 0, next_keyframe_step_ = 0;  // 0: that stream is off
+  uint64_t mesh_events_ = 1, keyframes_ = 1;              // index of the next event
+  v1::MeshKeyframe keyframe_;  // reused: a keyframe's buffers are allocated once
   std::vector<MeshStream> meshes_;
   std::vector<double> step_us_;
   NetworkedServerSummary summary_;  // sim thread while running, then the caller

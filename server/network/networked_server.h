@@ -1,14 +1,19 @@
 #pragma once
 // The networked server (issue #4): the simulation at the scene's fixed rate, driven by the seats'
 // ToolCommands over DDS, publishing Feedback every step, SessionStatus every second and the
-// deformable objects' meshes (a keyframe per object at start, deltas at mesh_rate_hz).
+// deformable objects' meshes (a keyframe per object at start and every keyframe_interval_s, so a
+// late joiner or a receiver that lost a delta resynchronises; deltas at mesh_rate_hz between).
+// When the run ends, a last delta brings every object to the final step, and SessionStatus
+// SESSION_STOPPING carries that step: a receiver that has reached it holds the server's final mesh
+// within the codec's bound (summary.final_meshes, mesh_error_bound_m).
 //
 // Threads and hand-over (DESIGN.md, Data flow):
 //  * Cyclone's listener thread decodes ToolCommands into the Reader's latest-value slot; it does
 //    nothing else (no writes from listener callbacks);
 //  * the simulation thread wakes at absolute deadlines (clock_nanosleep TIMER_ABSTIME on
-//    CLOCK_MONOTONIC), takes the newest pose of seat 0 (the tool start before any command), steps,
-//    writes Feedback and, every few steps, MeshDeltas. It is the only thread touching the
+//    CLOCK_MONOTONIC, fixed_rate_schedule.h), takes the newest pose of seat 0 (the tool start
+//    before any command), steps, writes Feedback (with the local contact model of
+//    feedback_model.h) and, every few steps, MeshDeltas. It is the only thread touching the
 //    Simulation. An overrun skips whole missed periods (no catch-up burst) and is counted;
 //  * the calling thread waits for SIGINT/SIGTERM with sigtimedwait (no handler, so nothing runs in
 //    signal context), logs a status line and writes SessionStatus every second, and ends the run.
@@ -22,16 +27,26 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace hvss::network {
 
 struct NetworkedServerOptions {
   uint32_t domain = 0;
   std::string session = "hvss";
-  double duration_s = 0;           // 0: until a signal
-  double mesh_rate_hz = 30.0;      // MeshDelta rate; 0: keyframes only
-  double mesh_scale_m = 1e-6;      // delta quantization step
-  double mesh_threshold_m = 1e-5;  // smallest vertex change a delta sends
+  double duration_s = 0;             // 0: until a signal
+  double mesh_rate_hz = 30.0;        // MeshDelta rate; 0: keyframes only
+  double keyframe_interval_s = 1.0;  // periodic keyframes; 0: only at start (and on overflow)
+  double mesh_scale_m = 1e-6;        // delta quantization step
+  double mesh_threshold_m = 1e-5;    // smallest vertex change a delta sends
+};
+
+// One object's exact positions (doubles, x0 y0 z0 x1 ...) at the step of its last mesh message.
+struct FinalMesh {
+  uint32_t object_id = 0;
+  std::string object;
+  uint64_t step = 0;
+  std::vector<double> positions;
 };
 
 struct NetworkedServerSummary {
@@ -40,11 +55,21 @@ struct NetworkedServerSummary {
   double rate_hz = 0;  // steps / elapsed wall time
   double step_us_median = 0, step_us_p99 = 0, step_us_max = 0;
   uint64_t overruns = 0;
+  // The schedule's own accounting (fixed_rate_schedule.h): periods = steps + skipped_periods, and
+  // periods is floor(schedule_elapsed_s / period_s) or one less.
+  uint64_t skipped_periods = 0;
+  uint64_t periods = 0;
+  double period_s = 0;
+  double schedule_elapsed_s = 0;   // schedule start -> end of the last step
   uint64_t commands_received = 0;  // valid ToolCommands of seat 0
   uint64_t last_command_seq = 0;   // newest one a step used
   uint64_t feedback_sent = 0;
   uint64_t write_failures = 0;
   uint64_t mesh_keyframes_sent = 0, mesh_deltas_sent = 0;
+  uint64_t mesh_keyframe_bytes = 0, mesh_delta_bytes = 0;  // protobuf payloads written
+  uint64_t final_mesh_step = 0;   // step of the last mesh message (= SESSION_STOPPING's step)
+  double mesh_error_bound_m = 0;  // per component: max(scale / 2, threshold) (mesh_codec.h)
+  std::vector<FinalMesh> final_meshes;
   uint64_t contact_steps = 0;
   double peak_force_n = 0;
   uint64_t non_finite_steps = 0;

@@ -15,7 +15,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -204,7 +206,7 @@ TEST_F(NetworkLoop, SigtermStopsBothCleanly) {
   EXPECT_GT(c["ticks"].get<double>(), 0);
 }
 
-TEST_F(NetworkLoop, ServerAloneHoldsItsRateAndEndsAfterDuration) {
+TEST_F(NetworkLoop, ServerAloneKeepsItsScheduleAndEndsAfterDuration) {
   Child server("hvss-server", server_args("2"), dir_ / "server.log");
   ASSERT_TRUE(server.started());
   const auto code = server.wait(15s);
@@ -212,14 +214,97 @@ TEST_F(NetworkLoop, ServerAloneHoldsItsRateAndEndsAfterDuration) {
   EXPECT_EQ(*code, 0) << server.log();
   const auto s = read_json(dir_ / "server.json");
   ASSERT_TRUE(s.is_object()) << server.log();
-  // 500 Hz scene and no contact (cheap steps); judged on the whole run, never a single step
-  // (DESIGN.md), with room for a loaded machine.
-  EXPECT_GT(s["rate_hz"].get<double>(), 350) << s.dump();
-  EXPECT_LT(s["rate_hz"].get<double>(), 505) << s.dump();
-  EXPECT_EQ(s["commands_received"].get<int>(), 0);
+  // No rate band here: a loaded machine may run the steps late and a band would flake. What must
+  // hold however late the steps ran is the schedule's accounting (fixed_rate_schedule.h, and
+  // its fake-clock unit test): every period of the 500 Hz grid since the start is either stepped
+  // or skipped, never both and never twice. A wrong period, relative sleeps that drift, or
+  // catch-up bursts all break one of these.
+  const auto& sch = s["schedule"];
+  ASSERT_TRUE(sch.is_object()) << s.dump();
+  EXPECT_DOUBLE_EQ(sch["period_s"].get<double>(), 1.0 / s["configured_rate_hz"].get<double>());
+  const auto steps = s["steps"].get<uint64_t>();
+  const auto periods = sch["periods"].get<uint64_t>();
+  EXPECT_GT(steps, 0u);
+  EXPECT_EQ(periods, steps + sch["skipped_periods"].get<uint64_t>()) << s.dump();
+  // periods == floor(elapsed / period) or one less (the JSON's decimal rounding: +-1 more).
+  const double grid = sch["elapsed_s"].get<double>() / sch["period_s"].get<double>();
+  EXPECT_GE(static_cast<double>(periods), std::floor(grid) - 2) << s.dump();
+  EXPECT_LE(static_cast<double>(periods), std::floor(grid) + 1) << s.dump();
+  // Never more than one step per period: the rate can be too low on a loaded machine, never too
+  // high.
+  EXPECT_LE(static_cast<double>(steps), grid + 1) << s.dump();
+  // It ran for its duration (the schedule started after the scene build) and stopped by itself.
+  EXPECT_GE(sch["elapsed_s"].get<double>(), 2.0) << s.dump();
   EXPECT_FALSE(s["stopped_by_signal"].get<bool>());
+  // rate_hz is what the status line and summary report: steps over the run's wall time.
+  EXPECT_NEAR(s["rate_hz"].get<double>() * s["elapsed_s"].get<double>(), static_cast<double>(steps),
+              1e-6 * static_cast<double>(steps))
+      << s.dump();
+  EXPECT_EQ(s["commands_received"].get<int>(), 0);
   for (const char* key : {"steps", "rate_hz", "step_us", "dropped"}) {
     EXPECT_TRUE(s.contains(key)) << key;
+  }
+}
+
+// The client rebuilds the server's meshes from keyframes and deltas (client/network/
+// mesh_receiver.h) while pressing the tumour, and at the end holds the server's final mesh within
+// the codec's bound: each component within max(scale / 2, threshold) (mesh_codec.h). The server
+// writes its exact final positions (--final-mesh) and announces the final step in
+// SESSION_STOPPING; the client (running longer than the server) waits for that step.
+TEST_F(NetworkLoop, ClientMeshMatchesServerFinalMeshWithinTheBound) {
+  auto sargs = server_args("4");
+  for (const char* a : {"--mesh-rate", "60", "--keyframe-interval", "1"}) sargs.push_back(a);
+  sargs.push_back("--final-mesh");
+  sargs.push_back((dir_ / "server_mesh.json").string());
+  auto cargs = client_args("7");
+  for (const char* a : {"--mesh-wait", "10"}) cargs.push_back(a);
+  cargs.push_back("--mesh-out");
+  cargs.push_back((dir_ / "client_mesh.json").string());
+  Child server("hvss-server", sargs, dir_ / "server.log");
+  Child client("hvss-client", cargs, dir_ / "client.log");
+  ASSERT_TRUE(server.started() && client.started());
+  const auto server_code = server.wait(30s);
+  ASSERT_TRUE(server_code.has_value()) << server.log();
+  EXPECT_EQ(*server_code, 0) << server.log();
+  const auto client_code = client.wait(30s);
+  ASSERT_TRUE(client_code.has_value()) << client.log();
+  EXPECT_EQ(*client_code, 0) << client.log();
+
+  const auto s = read_json(dir_ / "server.json");
+  const auto c = read_json(dir_ / "client.json");
+  const auto sm = read_json(dir_ / "server_mesh.json");
+  const auto cm = read_json(dir_ / "client_mesh.json");
+  ASSERT_TRUE(s.is_object() && sm.is_object()) << server.log();
+  ASSERT_TRUE(c.is_object() && cm.is_object()) << client.log();
+  EXPECT_GT(s["contact_steps"].get<double>(), 20) << s.dump();  // the tissue was deformed
+  EXPECT_GT(s["mesh_deltas_sent"].get<double>(), 10) << s.dump();
+
+  const auto& m = c["mesh"];
+  ASSERT_TRUE(m.is_object()) << c.dump();
+  EXPECT_TRUE(cm["at_final_step"].get<bool>()) << c.dump();
+  EXPECT_EQ(cm["server_step"], sm["step"]);
+  EXPECT_GT(m["deltas_applied"].get<double>(), 10) << m.dump();
+  EXPECT_EQ(m["transport_dropped"]["MeshDelta"].get<int>(), 0) << m.dump();
+  EXPECT_EQ(m["transport_dropped"]["MeshKeyframe"].get<int>(), 0) << m.dump();
+  EXPECT_EQ(m["deltas_rejected"]["malformed"].get<int>(), 0) << m.dump();
+
+  const double bound = sm["error_bound_m"].get<double>();
+  EXPECT_GT(bound, 0);
+  const auto& so = sm["objects"];
+  const auto& co = cm["objects"];
+  ASSERT_EQ(so.size(), co.size());
+  ASSERT_GE(so.size(), 2u);  // kidney and tumour
+  for (std::size_t i = 0; i < so.size(); ++i) {
+    ASSERT_EQ(so[i]["name"], co[i]["name"]);
+    EXPECT_EQ(so[i]["step"], co[i]["step"]) << so[i]["name"];
+    EXPECT_TRUE(co[i]["in_sync"].get<bool>()) << so[i]["name"];
+    const auto sp = so[i]["positions"].get<std::vector<double>>();
+    const auto cp = co[i]["positions"].get<std::vector<double>>();
+    ASSERT_EQ(sp.size(), cp.size());
+    double worst = 0;
+    for (std::size_t k = 0; k < sp.size(); ++k) worst = std::max(worst, std::abs(sp[k] - cp[k]));
+    // The bound plus JSON's decimal round trip of doubles (exact to ~1e-17 m here).
+    EXPECT_LE(worst, bound + 1e-12) << so[i]["name"];
   }
 }
 

@@ -17,3 +17,13 @@ hvss_add_test(NAME transport_test
   LIBS hvss_transport hvss_envelope_idl CycloneDDS::ddsc
   LABELS integration
   TIMEOUT 120)
+
+# The network sides' pure logic (no DDS): the server's fixed-rate schedule and local contact
+# model stiffness, the client's mesh receiver.
+hvss_add_test(NAME network_logic_test
+  SOURCES
+    feedback_model_test.cc
+    fixed_rate_schedule_test.cc
+    mesh_receiver_test.cc
+  LIBS hvss_server_network hvss_client_network
+  LABELS unit)

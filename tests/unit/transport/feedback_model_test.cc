@@ -1,0 +1,204 @@
+// server/network/feedback_model.h: the local contact model's stiffness is the force method's own
+// local stiffness (least-squares secant over the tool's motion), symmetric, positive
+// semidefinite and within the device's limits.
+#include <gtest/gtest.h>
+
+#include "server/network/feedback_model.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <random>
+
+namespace hvss::network {
+namespace {
+
+const Eigen::Vector3d kDevice{1860.0, 2350.0, 1480.0};
+
+// A force field f(x) = f0 + K_true (x - x0), K_true = -S_true, sampled along a wandering path.
+struct Field {
+  Eigen::Matrix3d s_true;
+  Eigen::Vector3d x0{0.025, 0.005, 0.022};
+  Eigen::Vector3d f0{0, 0, 0.5};
+  loop::StepResult at(const Eigen::Vector3d& x) const {
+    loop::StepResult r;
+    r.tool = x;
+    r.contact = true;
+    r.force = f0 - s_true * (x - x0);
+    return r;
+  }
+};
+
+// Feeds `steps` steps of a random walk (10 um per axis per step) around x0; returns the estimate.
+Eigen::Matrix3d run(ContactStiffnessEstimator& est, const Field& field, int steps,
+                    double step_m = 1e-5, unsigned seed = 1) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0, step_m);
+  Eigen::Vector3d x = field.x0;
+  Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < steps; ++i) {
+    s = est.update(field.at(x));
+    x += Eigen::Vector3d(n(rng), n(rng), n(rng));
+  }
+  return s;
+}
+
+bool within_device(const Eigen::Matrix3d& s) {
+  const Eigen::Vector3d w = kDevice.cwiseSqrt().cwiseInverse();
+  const Eigen::Matrix3d m = w.asDiagonal() * s * w.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
+  return eig.eigenvalues().minCoeff() >= -1e-9 && eig.eigenvalues().maxCoeff() <= 1 + 1e-9;
+}
+
+TEST(ContactStiffness, RecoversANormalSpringFromMotion) {
+  Field field;
+  field.s_true = 800.0 * Eigen::Vector3d::UnitZ() * Eigen::Vector3d::UnitZ().transpose();
+  ContactStiffnessEstimator est;  // prior 300 N/m: the data must win over it
+  const Eigen::Matrix3d s = run(est, field, 400);
+  // Within 2 %: the ridge towards the 300 N/m prior biases it by ~1.6 % at this speed.
+  EXPECT_NEAR(s(2, 2), 800.0, 16.0);
+  EXPECT_NEAR(s(0, 0), 0.0, 16.0);
+  EXPECT_NEAR(s(0, 2), 0.0, 16.0);
+  EXPECT_TRUE(s.isApprox(s.transpose()));
+}
+
+TEST(ContactStiffness, RecoversAnIsotropicSpringBed) {
+  // Zero-length springs (the insert-spring force): dF/dx = -k N I.
+  Field field;
+  field.s_true = 1200.0 * Eigen::Matrix3d::Identity();
+  ContactStiffnessEstimator est;
+  const Eigen::Matrix3d s = run(est, field, 400);
+  EXPECT_TRUE(s.isApprox(field.s_true, 0.03)) << s;
+}
+
+TEST(ContactStiffness, AsymmetricJacobianIsSymmetrised) {
+  // A drag-like field whose Jacobian has an antisymmetric part (which can inject energy).
+  Field field;
+  field.s_true << 900, 300, 0, -300, 900, 0, 0, 0, 900;
+  ContactStiffnessEstimator est;
+  const Eigen::Matrix3d s = run(est, field, 400);
+  EXPECT_NEAR(s(0, 1), 0.0, 18.0);
+  EXPECT_NEAR(s(1, 0), 0.0, 18.0);
+  EXPECT_NEAR(s(0, 0), 900.0, 18.0);
+  EXPECT_EQ(s, s.transpose());
+}
+
+TEST(ContactStiffness, TooStiffIsClampedToTheDeviceLimitOfEachDirection) {
+  for (int axis = 0; axis < 3; ++axis) {
+    Field field;
+    const Eigen::Vector3d n = Eigen::Vector3d::Unit(axis);
+    field.s_true = 5000.0 * n * n.transpose();
+    field.f0 = 0.5 * n;
+    ContactStiffnessEstimator est;
+    const Eigen::Matrix3d s = run(est, field, 400);
+    EXPECT_NEAR(s(axis, axis), kDevice[axis], 1e-3 * kDevice[axis]) << axis;
+    EXPECT_TRUE(within_device(s)) << s;
+  }
+}
+
+TEST(ContactStiffness, ObliqueStiffContactStaysWithinTheDeviceEverywhere) {
+  Field field;
+  const Eigen::Vector3d n = Eigen::Vector3d(0.3, 0.5, 0.8).normalized();
+  field.s_true = 1e5 * n * n.transpose();
+  field.f0 = 0.5 * n;
+  ContactStiffnessEstimator est;
+  const Eigen::Matrix3d s = run(est, field, 400);
+  EXPECT_TRUE(within_device(s)) << s;
+  // Rank one along n, at the limit 1 / (n^T D^-1 n) for that direction.
+  const double limit = 1.0 / n.dot(kDevice.cwiseInverse().asDiagonal() * n);
+  EXPECT_NEAR(n.dot(s * n), limit, 1e-3 * limit);
+  EXPECT_GT(limit, kDevice.minCoeff());
+  EXPECT_LT(limit, kDevice.maxCoeff());
+}
+
+TEST(ContactStiffness, NegativeStiffnessIsProjectedToZero) {
+  // The force falls while the tool presses in (e.g. tissue relaxing faster than the press): a
+  // negative spring would be unstable on the device.
+  Field field;
+  field.s_true = -600.0 * Eigen::Vector3d::UnitZ() * Eigen::Vector3d::UnitZ().transpose();
+  ContactStiffnessEstimator est;
+  const Eigen::Matrix3d s = run(est, field, 400);
+  EXPECT_TRUE(within_device(s)) << s;
+  EXPECT_NEAR(s(2, 2), 0.0, 1e-6);
+}
+
+TEST(ContactStiffness, NoMotionGivesThePriorAlongTheNormal) {
+  ContactStiffnessSettings settings;
+  settings.prior_n_per_m = 300;
+  ContactStiffnessEstimator est(settings);
+  loop::StepResult r;
+  r.contact = true;
+  r.tool = {0.01, 0.0, 0.02};
+  const Eigen::Vector3d n = Eigen::Vector3d(1, 0, 1).normalized();
+  Eigen::Matrix3d s;
+  for (int i = 0; i < 50; ++i) {
+    r.force = (0.2 + 0.01 * i) * n;  // force changes with the tool at rest: no information
+    s = est.update(r);
+  }
+  EXPECT_TRUE(s.isApprox(300.0 * n * n.transpose(), 1e-9)) << s;
+}
+
+TEST(ContactStiffness, HeldStillKeepsWhatMotionMeasured) {
+  Field field;
+  field.s_true = 800.0 * Eigen::Vector3d::UnitZ() * Eigen::Vector3d::UnitZ().transpose();
+  ContactStiffnessEstimator est;
+  run(est, field, 400);
+  const Eigen::Vector3d x = field.x0 + Eigen::Vector3d(0, 0, -1e-4);
+  Eigen::Matrix3d s;
+  for (int i = 0; i < 1000; ++i) s = est.update(field.at(x));  // forgetting is by distance
+  EXPECT_NEAR(s(2, 2), 800.0, 16.0);
+}
+
+TEST(ContactStiffness, LosingContactResetsToThePrior) {
+  Field field;
+  field.s_true = 800.0 * Eigen::Vector3d::UnitZ() * Eigen::Vector3d::UnitZ().transpose();
+  ContactStiffnessEstimator est;
+  run(est, field, 400);
+  loop::StepResult free;
+  free.tool = field.x0;
+  EXPECT_TRUE(est.update(free).isZero());
+  const Eigen::Matrix3d s = est.update(field.at(field.x0));
+  EXPECT_NEAR(s(2, 2), 300.0, 1e-6);  // the prior again
+}
+
+TEST(ContactStiffness, ProjectionKeepsWhatIsAlreadyInside) {
+  Eigen::Matrix3d s;
+  s << 800, 100, 0, 100, 900, 50, 0, 50, 700;
+  EXPECT_TRUE(project_to_device(s, kDevice).isApprox(s, 1e-12));
+}
+
+TEST(FillContactModel, ValidContactCarriesMinusTheStiffness) {
+  loop::StepResult r;
+  r.contact = true;
+  r.tool = {0.025, 0.005, 0.02};
+  r.force = {0, 0, 0.8};
+  r.penetration = 0.001;
+  Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
+  s(2, 2) = 700;
+  s(0, 0) = 100;
+  v1::LocalContactModel m;
+  fill_contact_model(r, s, 0.005, m);
+  ASSERT_TRUE(m.valid());
+  ASSERT_EQ(m.stiffness_size(), 9);
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(m.stiffness(i), -s(i / 3, i % 3)) << i;
+  EXPECT_DOUBLE_EQ(m.normal().z(), 1.0);
+  EXPECT_DOUBLE_EQ(m.reference_force().z(), 0.8);
+  EXPECT_DOUBLE_EQ(m.reference_position().z(), 0.02);
+  EXPECT_NEAR(m.contact_point().z(), 0.02 - 0.004, 1e-15);
+}
+
+TEST(FillContactModel, NoContactOrNoForceIsInvalidWithNineZeros) {
+  v1::LocalContactModel m;
+  loop::StepResult r;
+  r.tool = {0.01, 0.02, 0.03};
+  fill_contact_model(r, Eigen::Matrix3d::Identity(), 0.005, m);
+  EXPECT_FALSE(m.valid());
+  ASSERT_EQ(m.stiffness_size(), 9);
+  for (double k : m.stiffness()) EXPECT_EQ(k, 0.0);
+  r.contact = true;  // in contact but no force: no direction
+  fill_contact_model(r, Eigen::Matrix3d::Identity(), 0.005, m);
+  EXPECT_FALSE(m.valid());
+}
+
+}  // namespace
+}  // namespace hvss::network
