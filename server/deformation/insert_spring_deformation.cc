@@ -24,6 +24,7 @@ void InsertSpringDeformation::apply(const ContactFrame& frame, tissue::MassPoint
   if (springs_.springs().empty()) return;
   // Several springs share nodes: sum per node before setting (set_external_force overwrites).
   std::vector<Eigen::Vector3d> forces(model.node_count(), Eigen::Vector3d::Zero());
+  std::vector<double> stiffness(model.node_count(), 0.0);
   std::vector<int> touched;
   std::vector<bool> seen(model.node_count(), false);
   for (const auto& [node, f] : springs_.node_forces(frame.tool_centre, positions)) {
@@ -34,7 +35,16 @@ void InsertSpringDeformation::apply(const ContactFrame& frame, tissue::MassPoint
     forces[node] += f;
     last_total_ += f;
   }
-  for (int node : touched) model.set_external_force(node, forces[node]);
+  // Each spring pulls its material point sum_k b_k x_k with -k (x_point - x_tool): the exact
+  // stiffness on the corners is k b b^T (x) I; its row-sum lumping k b_k I per corner bounds it
+  // from above (diag(b) - b b^T is PSD for barycentric b), so taking it implicitly stays stable.
+  const double k = springs_.settings().stiffness;
+  for (const InsertedSpring& s : springs_.springs()) {
+    for (int c = 0; c < 3; ++c) stiffness[s.nodes[c]] += k * s.barycentric[c];
+  }
+  for (int node : touched) {
+    model.set_external_force(node, forces[node], stiffness[node] * Eigen::Matrix3d::Identity());
+  }
 }
 
 }  // namespace hvss::deformation

@@ -19,14 +19,20 @@ PenaltyContact penalty_contact(const ContactFrame& frame,
   if (!frame.in_contact()) return out;
   const SpherePenetration pen = sphere_penetration(frame, positions);
   out.node_forces.reserve(pen.nodes.size() + 3 * pen.faces.size());
+  out.node_stiffness.reserve(out.node_forces.capacity());
   for (const auto& p : pen.nodes) {
     out.node_forces.emplace_back(p.node, stiffness * p.depth * p.direction);
+    out.node_stiffness.push_back(stiffness * p.direction * p.direction.transpose());
     out.max_depth = std::max(out.max_depth, p.depth);
   }
   for (const auto& f : pen.faces) {
     const Eigen::Vector3d force = stiffness * f.depth * f.direction;
+    const Eigen::Matrix3d nn = f.direction * f.direction.transpose();
     for (int k = 0; k < 3; ++k) {
-      if (f.barycentric[k] != 0) out.node_forces.emplace_back(f.nodes[k], f.barycentric[k] * force);
+      if (f.barycentric[k] != 0) {
+        out.node_forces.emplace_back(f.nodes[k], f.barycentric[k] * force);
+        out.node_stiffness.push_back(stiffness * f.barycentric[k] * nn);
+      }
     }
     out.max_depth = std::max(out.max_depth, f.face_depth);
   }

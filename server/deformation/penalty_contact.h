@@ -12,8 +12,10 @@
 //
 // k is a per-point stiffness (N/m), as in Heidelberger et al. Sec. 5 and Teschner et al. 2004:
 // the total force grows with the number of colliding points, i.e. with the contact area the mesh
-// samples. The depth replaces issue #2's baseline (deepest contact along the depth-weighted mean
-// normal), whose nearest-face normals flip when the closest feature changes.
+// samples. The stiffness of each node force is returned too, so the tissue can take the contact
+// implicitly (MassPointModel::set_external_force with stiffness). The depth replaces issue #2's
+// baseline (deepest contact along the depth-weighted mean normal), whose nearest-face normals flip
+// when the closest feature changes.
 
 #include "server/deformation/contact_frame.h"
 
@@ -28,6 +30,11 @@ namespace hvss::deformation {
 struct PenaltyContact {
   Eigen::Vector3d tool_force{0, 0, 0};                       // on the tool (N)
   std::vector<std::pair<int, Eigen::Vector3d>> node_forces;  // on model nodes, sum = -tool_force
+  // -d(force)/d(node position) for each entry of node_forces (same order): k r r^T for a node
+  // inside the tool (its depth shrinks by r.dx when it moves by dx); k b n n^T for a face contact's
+  // share b, the row-sum lumping of the exact k b b^T n n^T coupling of the triangle's nodes (it
+  // bounds that coupling from above, so the implicit treatment stays at least as stable).
+  std::vector<Eigen::Matrix3d> node_stiffness;
   double max_depth = 0;  // deepest consistent node depth or exact face depth (m)
 };
 

@@ -25,7 +25,7 @@ struct StepResult {
   double penetration = 0;          // deepest tool penetration into the tissue after the step (m)
   std::optional<Eigen::Vector3d> first_contact;  // Algorithm I result when contact began
   bool tunnelled = false;
-  bool finite = true;  // the tissue state is free of NaN/Inf
+  bool finite = true;     // the tissue state is free of NaN/Inf
   int cg_iterations = 0;  // summed over this step's tissue sub-steps (0 while asleep)
 };
 

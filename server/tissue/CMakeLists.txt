@@ -1,6 +1,7 @@
 # server/tissue: the mass-point tissue model (Teschner et al. 2004) and its integrators.
 # Plain C++ structs in, no protobuf: the scene stage converts.
 add_library(hvss_tissue STATIC
+  coarse_space.cc
   constraint_set.cc
   implicit_euler_integrator.cc
   mass_point_model.cc

@@ -10,7 +10,10 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <vector>
+
+#include "server/tissue/coarse_space.h"
 
 #include "server/tissue/constraint_set.h"
 #include "server/tissue/linearised_system.h"
@@ -23,7 +26,10 @@ namespace hvss::tissue {
 class ImplicitEulerIntegrator {
  public:
   explicit ImplicitEulerIntegrator(ImplicitSolverOptions options = {}) : options_(options) {}
-  void set_options(const ImplicitSolverOptions& o) { options_ = o; }
+  void set_options(const ImplicitSolverOptions& o) {
+    options_ = o;
+    coarse_.reset();
+  }
   const ImplicitSolverOptions& options() const { return options_; }
 
   CgResult step(const ConstraintSet& cs, NodeState& s, const Loads& loads, double dt);
@@ -33,13 +39,17 @@ class ImplicitEulerIntegrator {
   double max_velocity() const { return max_velocity_; }
   // Forget the warm start (after the model was put at rest by sleeping).
   void reset_warm_start() { dv_.clear(); }
+  // The coarse level of the two-level preconditioner, if one was built (for tests and benches).
+  const CoarseSpace* coarse_space() const { return coarse_ ? &*coarse_ : nullptr; }
 
  private:
   double max_net_force_ = 0, max_velocity_ = 0;
   ImplicitSolverOptions options_;
   LinearisedSystem system_;
-  std::vector<Eigen::Vector3d> force_, rhs_, kv_, dv_, prev_dv_, prev2_dv_;
+  std::vector<Eigen::Vector3d> force_, external_, rhs_, kv_, dv_, prev_dv_, prev2_dv_;
   CgWorkspace ws_;
+  std::optional<CoarseSpace> coarse_;
+  int solves_since_refresh_ = 0;
 };
 
 }  // namespace hvss::tissue

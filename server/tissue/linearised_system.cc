@@ -2,6 +2,8 @@
 
 #include <Eigen/LU>
 
+#include "server/tissue/coarse_space.h"
+
 #include <cmath>
 
 namespace hvss::tissue {
@@ -51,7 +53,8 @@ void linearise_family(std::span<const Constraint> cs, std::span<const Eigen::Vec
 void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen::Vector3d> x,
                                  std::span<const Eigen::Vector3d> v, std::span<const double> mass,
                                  std::span<const std::uint8_t> fixed, SystemCoefficients coef,
-                                 std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv) {
+                                 std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv,
+                                 std::span<const ExternalStiffness> external) {
   const std::size_t n = x.size();
   mass_.resize(n);
   for (std::size_t i = 0; i < n; ++i) mass_[i] = coef.mass * mass[i];
@@ -127,6 +130,16 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
     }
   }
 
+  external_.assign(external.begin(), external.end());
+  for (ExternalStiffness& e : external_) {
+    const auto i = static_cast<std::size_t>(e.node);
+    if (want_kv) kv[i] += e.stiffness * v[i];
+    e.stiffness *= coef.stiffness;
+    // inv_diag_ holds only the upper triangle until it is mirrored below; e.stiffness is
+    // symmetric, so adding it whole and mirroring the upper part is the same.
+    inv_diag_[i] += e.stiffness;
+  }
+
   for (std::size_t i = 0; i < n; ++i) {
     if (fixed_[i]) {
       inv_diag_[i].setZero();
@@ -176,9 +189,112 @@ void LinearisedSystem::apply(std::span<const Eigen::Vector3d> p,
     d *= r.s;
     for (int a = 0; a < 5; ++a) y[r.nodes[a]] += r.c[a] * d;
   }
+  for (const ExternalStiffness& e : external_) y[e.node] += e.stiffness * p[e.node];
   for (std::size_t i = 0; i < y.size(); ++i) {
     if (fixed_[i]) y[i].setZero();
   }
+}
+
+namespace {
+
+// Accumulates rank-one rows w w^T of A into P^T A P: w has entries g_a on nodes a; its coarse
+// image has, per aggregate k, u_k = sum_{a in k} [g_a; arm_a x g_a] (translation; rotation).
+class GalerkinAccumulator {
+ public:
+  GalerkinAccumulator(const CoarseSpace& c, Eigen::MatrixXd& out)
+      : agg_(c.aggregate_of()), arm_(c.arms()), per_(c.per_aggregate()), out_(out) {}
+
+  template <std::size_t N>
+  void add(const std::array<mesh::Index, N>& nodes, const std::array<Eigen::Vector3d, N>& g) {
+    std::array<int, N> key;
+    std::array<Eigen::Matrix<double, 6, 1>, N> u;
+    std::size_t count = 0;
+    for (std::size_t a = 0; a < N; ++a) {
+      const int k = agg_[nodes[a]];
+      if (k < 0) continue;
+      std::size_t slot = 0;
+      while (slot < count && key[slot] != k) ++slot;
+      if (slot == count) {
+        key[count] = k;
+        u[count].setZero();
+        ++count;
+      }
+      u[slot].template head<3>() += g[a];
+      u[slot].template tail<3>() += arm_[nodes[a]].cross(g[a]);
+    }
+    // One aggregate and every node free: a rigid-invariant row, zero up to rounding.
+    if (count == 0 || (count == 1 && all_free(nodes))) return;
+    for (std::size_t s = 0; s < count; ++s) {
+      for (std::size_t t = 0; t < count; ++t) {
+        out_.block(per_ * key[s], per_ * key[t], per_, per_) +=
+            u[s].head(per_) * u[t].head(per_).transpose();
+      }
+    }
+  }
+  // A single-node block B (mass, external stiffness): P_i^T B P_i.
+  void add_node(mesh::Index i, const Eigen::Matrix3d& b) {
+    const int k = agg_[i];
+    if (k < 0) return;
+    Eigen::Matrix<double, 3, 6> p;
+    p.leftCols<3>().setIdentity();
+    // P_i maps (t, w) to t + w x arm = t - [arm]x w.
+    const Eigen::Vector3d& r = arm_[i];
+    p.rightCols<3>() << 0, r.z(), -r.y(), -r.z(), 0, r.x(), r.y(), -r.x(), 0;
+    const Eigen::MatrixXd pp = p.leftCols(per_);
+    out_.block(per_ * k, per_ * k, per_, per_) += pp.transpose() * b * pp;
+  }
+
+ private:
+  template <std::size_t N>
+  bool all_free(const std::array<mesh::Index, N>& nodes) const {
+    for (auto i : nodes) {
+      if (agg_[i] < 0) return false;
+    }
+    return true;
+  }
+  std::span<const int> agg_;
+  std::span<const Eigen::Vector3d> arm_;
+  int per_;
+  Eigen::MatrixXd& out_;
+};
+
+}  // namespace
+
+Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(coarse.dofs(), coarse.dofs());
+  GalerkinAccumulator acc(coarse, out);
+  for (std::size_t i = 0; i < mass_.size(); ++i) {
+    if (!fixed_[i])
+      acc.add_node(static_cast<mesh::Index>(i), mass_[i] * Eigen::Matrix3d::Identity());
+  }
+  for (const ExternalStiffness& e : external_) acc.add_node(e.node, e.stiffness);
+  for (const DistanceRow& r : distance_) {
+    // alpha n n^T + curvature (I - n n^T) on p_j - p_i: rank-one rows along n and, when the edge
+    // is stretched, along two directions normal to it.
+    const std::array<mesh::Index, 2> nodes{r.i, r.j};
+    const double sa = std::sqrt(r.alpha);
+    acc.add(nodes, std::array<Eigen::Vector3d, 2>{-sa * r.n, sa * r.n});
+    if (r.curvature > 0) {
+      const Eigen::Vector3d t1 = r.n.unitOrthogonal(), t2 = r.n.cross(t1);
+      const double sc = std::sqrt(r.curvature);
+      acc.add(nodes, std::array<Eigen::Vector3d, 2>{-sc * t1, sc * t1});
+      acc.add(nodes, std::array<Eigen::Vector3d, 2>{-sc * t2, sc * t2});
+    }
+  }
+  for (const Row<3>& r : area_) acc.add(r.nodes, r.g);
+  for (const VolumeRow& r : volume_) {
+    acc.add(r.nodes,
+            std::array<Eigen::Vector3d, 4>{-(r.g[0] + r.g[1] + r.g[2]), r.g[0], r.g[1], r.g[2]});
+  }
+  for (const BindingRow& r : bindings_) {
+    const double ss = std::sqrt(r.s);
+    for (int axis = 0; axis < 3; ++axis) {
+      std::array<Eigen::Vector3d, 5> g;
+      for (int a = 0; a < 5; ++a) g[a] = ss * r.c[a] * Eigen::Vector3d::Unit(axis);
+      acc.add(r.nodes, g);
+    }
+  }
+  return out;
 }
 
 void LinearisedSystem::gershgorin_rows(std::span<const double> w, std::span<double> row) const {

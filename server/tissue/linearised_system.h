@@ -8,6 +8,9 @@
 // from the system: their rows and columns are zero (the "filter" of Baraff & Witkin, Sec. 5.3);
 // the caller keeps their entries of the iterate at zero.
 //
+// External (contact) stiffnesses, when given, join K on their nodes' diagonal blocks; their forces
+// are the caller's (Loads::external_at), K v includes them.
+//
 // linearise() is one pass over all constraints that computes the forces, K v for the right-hand
 // side, the block diagonal (block-Jacobi preconditioner) and a compact cache of each
 // constraint's nodes and gradient scaled by sqrt(c_d k_d + c_k k), so that every CG product is a
@@ -24,8 +27,11 @@
 #include <vector>
 
 #include "server/tissue/constraint_set.h"
+#include "server/tissue/node_state.h"
 
 namespace hvss::tissue {
+
+class CoarseSpace;
 
 // A = mass M + damping D + stiffness K, e.g. {1, h, h^2} for the Euler step, {0, 0, 1} for K.
 struct SystemCoefficients {
@@ -41,13 +47,21 @@ class LinearisedSystem {
   void linearise(const ConstraintSet& cs, std::span<const Eigen::Vector3d> x,
                  std::span<const Eigen::Vector3d> v, std::span<const double> mass,
                  std::span<const std::uint8_t> fixed, SystemCoefficients coef,
-                 std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv);
+                 std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv,
+                 std::span<const ExternalStiffness> external = {});
 
   // y = A p; rows of fixed nodes are zero.
   void apply(std::span<const Eigen::Vector3d> p, std::span<Eigen::Vector3d> y) const;
 
   // Inverse of each 3x3 diagonal block of A (zero for fixed nodes).
   std::span<const Eigen::Matrix3d> inverse_block_diagonal() const { return inv_diag_; }
+
+  // P^T A P for the rigid motions P of the coarse space's aggregates (coarse_space.h), from the
+  // cached rows. Rows whose nodes all lie in one aggregate add nothing (the constraints are rigid
+  // invariant: exactly for the Gauss-Newton rows; the small curvature part of stretched edges and
+  // of stretched bindings inside an aggregate is dropped, which a preconditioner may) and are
+  // skipped, as are fixed nodes.
+  Eigen::MatrixXd galerkin(const CoarseSpace& coarse) const;
 
   // Gershgorin row sums of W A W with W = diag(w): row_i = sum_j |A_ij| w_i w_j (block 2-norms
   // bounded by their rank-one structure), for the explicit stability bound.
@@ -82,7 +96,8 @@ class LinearisedSystem {
   std::vector<VolumeRow> volume_;
   std::vector<Row<4>> scratch_volume_;  // full rows, before compaction
   std::vector<BindingRow> bindings_;
-  std::vector<double> mass_;  // coef.mass * m
+  std::vector<ExternalStiffness> external_;  // stiffness scaled by coef.stiffness
+  std::vector<double> mass_;                 // coef.mass * m
   std::vector<std::uint8_t> fixed_;
   std::vector<Eigen::Matrix3d> inv_diag_;
 };

@@ -26,6 +26,18 @@ struct MassPointModel::Impl {
   // Sleeping (solver_options.h): consecutive quiet steps, and whether the model sleeps.
   int quiet_steps = 0;
   bool asleep = false;
+  std::vector<int> stiffness_slot;  // per node: index into loads.stiffness, or -1
+
+  void drop_stiffness(int node) {
+    const int slot = stiffness_slot[node];
+    if (slot < 0) return;
+    wake();
+    auto& list = loads.stiffness;
+    stiffness_slot[list.back().node] = slot;
+    list[slot] = list.back();
+    list.pop_back();
+    stiffness_slot[node] = -1;
+  }
 
   void wake() {
     asleep = false;
@@ -52,6 +64,7 @@ MassPointModel::MassPointModel(std::vector<BodySpec> bodies, std::vector<Binding
   impl_->model = build_model(bodies, bindings);
   impl_->rest = impl_->model.state.position;
   impl_->loads.external.assign(impl_->rest.size(), Eigen::Vector3d::Zero());
+  impl_->stiffness_slot.assign(impl_->rest.size(), -1);
   impl_->kind = kind;
 }
 
@@ -83,6 +96,26 @@ void MassPointModel::set_external_force(int node, const Eigen::Vector3d& f) {
   Eigen::Vector3d& slot = impl_->loads.external.at(node);
   if (slot != f) impl_->wake();
   slot = f;
+  impl_->drop_stiffness(node);
+}
+void MassPointModel::set_external_force(int node, const Eigen::Vector3d& f,
+                                        const Eigen::Matrix3d& stiffness) {
+  Impl& m = *impl_;
+  Eigen::Vector3d& slot = m.loads.external.at(node);
+  if (slot != f) m.wake();
+  slot = f;
+  if (stiffness.isZero(0)) {
+    m.drop_stiffness(node);
+    return;
+  }
+  if (m.stiffness_slot[node] < 0) {
+    m.stiffness_slot[node] = static_cast<int>(m.loads.stiffness.size());
+    m.loads.stiffness.push_back({node, Eigen::Matrix3d::Zero(), Eigen::Vector3d::Zero()});
+  }
+  ExternalStiffness& e = m.loads.stiffness[m.stiffness_slot[node]];
+  if (e.stiffness != stiffness) m.wake();
+  e.stiffness = stiffness;
+  e.reference = m.model.state.position[node];
 }
 void MassPointModel::clear_external_forces() {
   for (Eigen::Vector3d& f : impl_->loads.external) {
@@ -91,6 +124,9 @@ void MassPointModel::clear_external_forces() {
       f.setZero();
     }
   }
+  if (!impl_->loads.stiffness.empty()) impl_->wake();
+  for (const ExternalStiffness& e : impl_->loads.stiffness) impl_->stiffness_slot[e.node] = -1;
+  impl_->loads.stiffness.clear();
 }
 void MassPointModel::set_gravity(const Eigen::Vector3d& g) {
   if (impl_->loads.gravity != g) impl_->wake();

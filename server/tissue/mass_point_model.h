@@ -40,8 +40,13 @@ class MassPointModel {
   std::span<const double> masses() const;  // lumped: density x 1/4 of each incident tet volume
   bool is_fixed(int node) const;
 
-  // External forces (contacts) applied in every following step until cleared [N].
+  // External forces (contacts) applied in every following step until cleared [N]; a constant
+  // force (this overload drops any stiffness the node's load had).
   void set_external_force(int node, const Eigen::Vector3d& f);
+  // A position-dependent contact load given with its stiffness K = -df/dx (symmetric PSD, N/m):
+  // in the following steps the node feels f - K (x - x0), x0 its position now. The implicit
+  // integrator treats K implicitly (node_state.h), so a stiff contact does not chatter.
+  void set_external_force(int node, const Eigen::Vector3d& f, const Eigen::Matrix3d& stiffness);
   void clear_external_forces();
   void set_gravity(const Eigen::Vector3d& g);  // [m/s^2], default zero
 

@@ -1,5 +1,5 @@
 #pragma once
-// Block-Jacobi preconditioned conjugate gradients (Hestenes-Stiefel; preconditioned form as in
+// Preconditioned conjugate gradients (Hestenes-Stiefel; preconditioned form as in
 // Shewchuk, "An introduction to the conjugate gradient method without the agonizing pain",
 // B3) on vectors of 3-vectors, for the symmetric positive definite Euler system.
 
@@ -36,15 +36,16 @@ inline double dot(std::span<const Eigen::Vector3d> a, std::span<const Eigen::Vec
 }
 }  // namespace detail
 
-// Solves A x = b from the initial guess in x. `apply(p, y)` computes y = A p; `inv_diag` holds
-// the inverted 3x3 diagonal blocks (zero rows for nodes removed from the system, whose entries of
-// b and x must be zero). Stops when |r| <= max(tolerance |b|, absolute) or after max_iterations
-// products. If |b| itself is within that (a scene at rest), returns x = 0 without a product. If
-// the initial guess is worse than zero (|r0| > |b|), starts from zero instead.
-template <class Apply>
-CgResult solve_pcg(Apply&& apply, std::span<const Eigen::Matrix3d> inv_diag,
-                   std::span<const Eigen::Vector3d> b, std::span<Eigen::Vector3d> x,
-                   double tolerance, int max_iterations, CgWorkspace& ws, double absolute = 0) {
+// Solves A x = b from the initial guess in x. `apply(p, y)` computes y = A p; `precondition(r, z)`
+// computes z = B^-1 r for a symmetric positive definite B ~ A (zero rows for nodes removed from
+// the system, whose entries of b and x must be zero). Stops when |r| <= max(tolerance |b|,
+// absolute) or after max_iterations products. If |b| itself is within that (a scene at rest),
+// returns x = 0 without a product. If the initial guess is worse than zero (|r0| > |b|), starts
+// from zero instead.
+template <class Apply, class Precondition>
+CgResult solve_pcg(Apply&& apply, Precondition&& precondition, std::span<const Eigen::Vector3d> b,
+                   std::span<Eigen::Vector3d> x, double tolerance, int max_iterations,
+                   CgWorkspace& ws, double absolute = 0) {
   const std::size_t n = b.size();
   ws.resize(n);
   CgResult result;
@@ -65,7 +66,7 @@ CgResult solve_pcg(Apply&& apply, std::span<const Eigen::Matrix3d> inv_diag,
     }
     r_norm = b_norm;
   }
-  for (std::size_t i = 0; i < n; ++i) ws.z[i] = inv_diag[i] * ws.r[i];
+  precondition(std::span<const Eigen::Vector3d>(ws.r), std::span<Eigen::Vector3d>(ws.z));
   ws.p = ws.z;
   double rz = detail::dot(ws.r, ws.z);
   int it = 0;
@@ -75,14 +76,14 @@ CgResult solve_pcg(Apply&& apply, std::span<const Eigen::Matrix3d> inv_diag,
     const double pq = detail::dot(ws.p, ws.q);
     if (!(pq > 0)) break;  // lost positive definiteness (or NaN): keep the current iterate
     const double alpha = rz / pq;
-    double rr = 0, rz_new = 0;  // one fused pass: the vector work is ~20% of an iteration
+    double rr = 0;
     for (std::size_t i = 0; i < n; ++i) {
       x[i] += alpha * ws.p[i];
       ws.r[i] -= alpha * ws.q[i];
-      ws.z[i] = inv_diag[i] * ws.r[i];
       rr += ws.r[i].squaredNorm();
-      rz_new += ws.r[i].dot(ws.z[i]);
     }
+    precondition(std::span<const Eigen::Vector3d>(ws.r), std::span<Eigen::Vector3d>(ws.z));
+    const double rz_new = detail::dot(ws.r, ws.z);
     r_norm = std::sqrt(rr);
     const double beta = rz_new / rz;
     rz = rz_new;

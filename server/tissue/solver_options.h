@@ -26,6 +26,17 @@ struct ImplicitSolverOptions {
   // under load; order 2 overshoots (more iterations than order 0).
   int warm_start_order = 1;
 
+  // Preconditioner of the CG solve: block-Jacobi (the 3x3 diagonal blocks), or two-level
+  // additive Schwarz = block-Jacobi + a coarse solve on the rigid motions of spatial aggregates
+  // (coarse_space.h). Measured on the kidney (docs/PERFORMANCE_TISSUE.md).
+  enum class Preconditioner { block_jacobi, two_level };
+  Preconditioner preconditioner = Preconditioner::two_level;
+  int coarse_nodes_per_aggregate = 100;
+  bool coarse_rotations = true;  // 6 dofs per aggregate (3 without)
+  // P^T A P is rebuilt and refactored every this many solves (a lagged SPD preconditioner keeps
+  // CG exact; it only costs iterations).
+  int coarse_refresh_steps = 25;
+
   // Sleeping (MassPointModel::step): once every free node has had |v| <= sleep_velocity and
   // |net force| <= sleep_force for sleep_steps consecutive steps, the model is put at rest
   // (velocities zeroed) and step() does nothing until something wakes it: a changed external

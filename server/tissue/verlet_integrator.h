@@ -24,7 +24,7 @@ class VerletIntegrator {
 
  private:
   double max_net_force_ = 0, max_velocity_ = 0;
-  std::vector<Eigen::Vector3d> force_;  // scratch, kept to avoid allocation per step
+  std::vector<Eigen::Vector3d> force_, external_;  // scratch, kept to avoid allocation per step
 };
 
 }  // namespace hvss::tissue

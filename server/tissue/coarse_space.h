@@ -1,0 +1,64 @@
+#pragma once
+// The coarse level of a two-level additive Schwarz preconditioner for the Euler system
+// A = M + h D + h^2 K (linearised_system.h):
+//   z = B^-1 r + P (P^T A P)^-1 P^T r,     B = block diagonal of A (block-Jacobi),
+// with P the rigid motions of spatial aggregates of the free nodes (Toselli & Widlund, "Domain
+// Decomposition Methods", 2005, Ch. 2 and 3; the rigid-body coarse space of smoothed-aggregation
+// multigrid, Vanek, Mandel & Brezina 1996, without the smoothing). Block-Jacobi only removes
+// error that is local to a node; the error left after a contact appears or moves is smooth
+// over the whole organ (the kidney bends as a body), and CG needs tens of iterations to carry it
+// across the mesh one node layer per product. The coarse solve removes it in one step.
+//
+// An aggregate has 3 translation dofs, or 6 with rotations about its centroid (the Teschner
+// constraints are invariant under rigid motions, so a constraint inside one aggregate adds nothing
+// to P^T K P: only the coupling between aggregates and the mass do). The coarse matrix is dense
+// and small (3 or 6 x the aggregate count), factored by Cholesky; it is refreshed every few steps
+// (ImplicitSolverOptions::coarse_refresh_steps) because any SPD preconditioner keeps PCG exact:
+// a lagged one only costs iterations, never accuracy.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace hvss::tissue {
+
+class LinearisedSystem;
+
+class CoarseSpace {
+ public:
+  // Groups the free nodes into cells of a regular grid sized for about `nodes_per_aggregate`
+  // free nodes per cell (cells with fewer than 4 nodes join a neighbour's aggregate), at
+  // positions `x`.
+  CoarseSpace(std::span<const Eigen::Vector3d> x, std::span<const std::uint8_t> fixed,
+              int nodes_per_aggregate, bool rotations);
+
+  int aggregate_count() const { return aggregates_; }
+  int dofs() const { return aggregates_ * per_; }
+
+  // P^T A P of the system as linearised now, with rotation arms from positions x; factors it.
+  // Returns false (and keeps the previous factor) if the coarse matrix is not positive definite.
+  bool refresh(const LinearisedSystem& a, std::span<const Eigen::Vector3d> x);
+  bool ready() const { return ready_; }
+
+  // z += P (P^T A P)^-1 P^T r.
+  void add_correction(std::span<const Eigen::Vector3d> r, std::span<Eigen::Vector3d> z) const;
+
+  // Node i's aggregate (-1 for fixed nodes) and its arm x_i - centroid at the last refresh.
+  std::span<const int> aggregate_of() const { return aggregate_of_; }
+  std::span<const Eigen::Vector3d> arms() const { return arm_; }
+  int per_aggregate() const { return per_; }
+
+ private:
+  int aggregates_ = 0;
+  int per_ = 3;
+  std::vector<int> aggregate_of_;
+  std::vector<Eigen::Vector3d> arm_;
+  Eigen::LLT<Eigen::MatrixXd> factor_;
+  bool ready_ = false;
+  mutable Eigen::VectorXd rc_, yc_;  // scratch of add_correction (no allocation per call)
+};
+
+}  // namespace hvss::tissue
