@@ -11,6 +11,9 @@ packages=(
   libprotobuf-dev protobuf-compiler              # scene files and wire payloads
   libspdlog-dev libcli11-dev nlohmann-json3-dev  # logging, command lines, JSON output
   libgtest-dev libgmock-dev libbenchmark-dev     # tests and benchmarks
+  clang-14 libclang-rt-14-dev                    # libFuzzer targets (tests/fuzz)
+  python3-matplotlib                             # charts in docs/ (bench/plots)
+  iproute2                                       # network namespaces in the tests
 )
 
 missing=()
