@@ -1,0 +1,1 @@
+# tests/unit/latency: closed loop under injected latency (issue #5).
