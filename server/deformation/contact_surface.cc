@@ -81,8 +81,10 @@ ContactResolution resolve_onto_tool(const ContactFrame& frame, tissue::MassPoint
   if (frame.surfaces == nullptr) return out;
   const Eigen::Vector3d& c = frame.tool_centre;
   const double r = frame.tool_radius;
-  const double target = r + options.margin;         // the contact surface, a hair outside the tool
-  const double trigger = r + 0.5 * options.margin;  // what still counts as penetrating
+  // The contact surface, a hair inside the tool so the points stay in contact (header), and the
+  // depth below which a point counts as penetrating (so held points are not re-placed).
+  const double target = r - options.margin;
+  const double trigger = r - 2 * options.margin;
   // Away from the tool, for a point exactly at the centre (contact normals point to the tool).
   const Eigen::Vector3d fallback = frame.in_contact()
                                        ? Eigen::Vector3d(-frame.contacts.front().normal)

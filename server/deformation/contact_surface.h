@@ -22,8 +22,19 @@
 //      into the tool, v' = v - min(0, v·n) n (an inelastic contact with the tool), so the
 //      kinematic placement neither injects energy nor drives the node back in on the next step.
 // Nodes and faces are passed over until nothing penetrates by more than the tolerance: moving a
-// face's vertices can bring a neighbouring face in. The resolved position is the sphere radius
-// plus a small margin, so rounding does not leave points a hair inside.
+// face's vertices can bring a neighbouring face in.
+//
+// Where the resolved points end: ON the contact surface means touching it, and a touching point
+// must stay in the contact set. The resolved position is therefore the sphere radius MINUS a small
+// margin (1 um, a tenth of the tolerance): the collision detector of the next step reports every
+// held point as a contact of depth `margin`, so the contact set is the set of points the tool
+// holds, stable from step to step while the tool rests or slides. (Issue #3: with the points a
+// hair OUTSIDE the sphere, a resting tool had no contact at all and a sliding one only the points
+// it had just moved into, so the contact set, the deformable-model force summed over it and the
+// insert-spring candidates flickered between "everything" and "nothing": 18.7 N spikes.) Only
+// points deeper than 2 margins are moved, so a held point is not re-placed every step (no
+// rounding jitter) and nothing penetrates by more than 2 um, well inside the tolerance; a held
+// point the tissue pulls away from the tool leaves the contact set on its own (unilateral).
 //
 // Internal forces: the resolved nodes are displaced into the tissue, the tissue is compressed and
 // its internal forces push them back towards the tool during the tissue sub-steps (there is no
@@ -42,7 +53,7 @@
 namespace hvss::deformation {
 
 struct ContactSurfaceOptions {
-  double margin = 1e-6;     // resolved points end at radius + margin (m)
+  double margin = 1e-6;     // resolved points end at radius - margin: in contact (m, see above)
   double tolerance = 1e-5;  // accepted remaining penetration of any node or face (m)
   int max_passes = 12;      // node + face passes per resolution
 };

@@ -43,18 +43,44 @@ bool InsertedSprings::holds(int surface, int triangle) const {
   });
 }
 
+Eigen::Vector3d InsertedSprings::frictionless_tool_point(const Eigen::Vector3d& tissue,
+                                                         const Eigen::Vector3d& tool_centre,
+                                                         double tool_radius,
+                                                         const Eigen::Vector3d& fallback) {
+  const Eigen::Vector3d v = tissue - tool_centre;
+  const double len = v.norm();
+  return tool_centre + tool_radius * (len > 1e-12 ? Eigen::Vector3d(v / len) : fallback);
+}
+
 bool InsertedSprings::keeps(const InsertedSpring& s, const ContactFrame& frame,
                             std::span<const Eigen::Vector3d> positions) const {
   const bool material = settings_.anchor == SpringAnchor::material;
   const Eigen::Vector3d n = material ? outward_normal(corners(s.nodes, positions)) : s.rest_normal;
   const Eigen::Vector3d tissue = tissue_point(s, positions);
-  const Eigen::Vector3d st = tool_point(s, frame.tool_centre) - tissue;
-  const double outward = st.dot(n);
-  const double tangential = (st - outward * n).norm();
-  const double release = settings_.release_distance;
-  if (outward > release || tangential > release) return false;  // pulled off / slipped
+  const double outward = (tool_point(s, frame.tool_centre) - tissue).dot(n);
+  if (outward > settings_.release_distance) return false;  // pulled off
   // Released: it would pull, and the tool no longer covers its tissue end.
   return !(outward > 0 && (tissue - frame.tool_centre).norm() >= frame.tool_radius);
+}
+
+void InsertedSprings::slip(InsertedSpring& s, const ContactFrame& frame,
+                           std::span<const Eigen::Vector3d> positions) const {
+  const Eigen::Vector3d& c = frame.tool_centre;
+  const double r = frame.tool_radius;
+  const Eigen::Vector3d tissue = tissue_point(s, positions);
+  const Eigen::Vector3d tool = tool_point(s, c);
+  // Fallback for a tissue end at the very centre: keep the current direction.
+  const Eigen::Vector3d here = s.tool_offset.norm() > 0
+                                   ? Eigen::Vector3d(s.tool_offset.normalized())
+                                   : Eigen::Vector3d(0, 0, -1);
+  const Eigen::Vector3d nearest = frictionless_tool_point(tissue, c, r, here);
+  const Eigen::Vector3d t = tool - nearest;
+  const double depth = std::max(0.0, r - (tissue - c).norm());
+  const double cap = std::min(settings_.release_distance, settings_.friction * depth);
+  const double len = t.norm();
+  if (len <= cap) return;
+  const Eigen::Vector3d slid = nearest + (cap / len) * t - c;
+  s.tool_offset = slid.norm() > 1e-12 ? Eigen::Vector3d(r * slid.normalized()) : nearest - c;
 }
 
 SpringUpdate InsertedSprings::update(const ContactFrame& frame,
@@ -65,13 +91,17 @@ SpringUpdate InsertedSprings::update(const ContactFrame& frame,
     throw std::invalid_argument("InsertedSprings: the balance anchor needs the rest positions");
   }
   SpringUpdate out;
-  // Removal first (header: released / pulled off / slipped), so a slipped spring whose triangle
-  // is still touched is re-anchored below in the same step.
+  // Removal first (header: released / pulled off), then the slip of the springs that stay.
   const auto gone = std::remove_if(springs_.begin(), springs_.end(), [&](const InsertedSpring& s) {
     return !keeps(s, frame, positions);
   });
   out.removed = static_cast<int>(springs_.end() - gone);
   springs_.erase(gone, springs_.end());
+  for (auto& s : springs_) {
+    const Eigen::Vector3d before = s.tool_offset;
+    slip(s, frame, positions);
+    if (s.tool_offset != before) ++out.slipped;
+  }
 
   // Insertion: one spring per newly touched triangle, nearest contacts first, up to the cap.
   const double radius = frame.tool_radius;
@@ -83,7 +113,7 @@ SpringUpdate InsertedSprings::update(const ContactFrame& frame,
     s.triangle = c.triangle;
     s.nodes = triangle_nodes(frame, c.surface, c.triangle);
     s.barycentric = c.barycentric;
-    s.tool_offset = -radius * c.normal;
+    bool at_first_contact = false;
     if (frame.first_contact) {
       // Touched already at the first-contact position: anchor where the tool first touched.
       const Corners t = corners(s.nodes, positions);
@@ -94,15 +124,21 @@ SpringUpdate InsertedSprings::update(const ContactFrame& frame,
       if (dist > 0 && dist <= radius * (1 + settings_.first_contact_tolerance)) {
         s.barycentric = q.barycentric;
         s.tool_offset = radius / dist * r;
+        at_first_contact = true;
       }
     }
     if (!material) {
       s.balance = material_point(s, rest);
       s.rest_normal = outward_normal(corners(s.nodes, rest));
     }
-    // Only a spring the removal rule would keep: a balance point the tool holds sideways by more
-    // than the release distance (dragged by its neighbours, not pressed by the tool) gets none,
-    // instead of a spring that would slip and come back every step.
+    if (!at_first_contact) {
+      // Tool end facing the tissue end (header: e*); for the material anchor this is
+      // c - radius n, n the contact normal.
+      s.tool_offset = frictionless_tool_point(tissue_point(s, positions), frame.tool_centre, radius,
+                                              -c.normal) -
+                      frame.tool_centre;
+    }
+    // Only a spring the removal rule would keep (a balance point outside the tool gets none).
     if (!keeps(s, frame, positions)) continue;
     springs_.push_back(s);
     ++out.inserted;

@@ -27,29 +27,46 @@
 // s.n < 0 (n the tissue's outward normal) means the tissue point is inside the tool relative to the
 // tool end: the spring pushes the tissue (compressive); s.n > 0 means it would pull (adhesive).
 //
-// Insertion (per update, after the removals; at most one spring per (surface, triangle), at most
-// max_springs in all, contacts taken nearest first as the collision world orders them):
+// The tool end a spring would have if the tool were frictionless: the point of the tool sphere
+// nearest its tissue end x_t, e*(x_t) = c + radius (x_t - c)/|x_t - c|. With the tool end there
+// the stretch is purely radial, s = (radius - |x_t - c|) u (u = (x_t - c)/|x_t - c|): the spring
+// measures how deep its tissue end lies inside the tool, and pushes the tool straight out.
+//
+// Insertion (per update, after the removals and slips; at most one spring per (surface,
+// triangle), at most max_springs in all, contacts taken nearest first as the collision world
+// orders them):
 //   - first contact (frame.first_contact = c0, Algorithm I): a contact triangle the tool touched
 //     at c0 (closest point q with |q - c0| <= radius (1 + first_contact_tolerance)) gets its
 //     spring at q, tool end on the sphere at c0 facing q: r = radius (q - c0)/|q - c0|. The
 //     stretch at insertion is then the tool's motion since first contact, c - c0, so the spring
 //     holds on to where the tool first touched (Algorithm I's purpose).
 //   - any other contact triangle not holding a spring (newly touched while in contact, or the
-//     tool started inside): spring at the contact point p, tool end on the sphere facing the
-//     tissue, r = -radius n (n the outward contact normal). Its stretch at insertion is -d n
-//     (d the depth): the spring starts by pushing that point out of the tool.
-// Removal (per update, before insertion), with n the outward normal of the spring's triangle
-// (current for material, at rest for balance) and s_n = s.n its outward stretch:
+//     tool started inside): spring at the contact point p, tool end at e*(x_t). For the material
+//     anchor x_t = p and e* = c - radius n (n the outward contact normal): the spring starts by
+//     pushing p out of the tool. For the balance anchor e* faces the balance point, whichever way
+//     the deformation has moved the material point: the spring starts by measuring how deep the
+//     balance point is inside the tool, with no tangential stretch (issue #3: the former tool end
+//     -radius n faced the displaced material point, so a point the contact surface had pushed
+//     ahead of a sliding tool started with a tangential stretch beyond the release distance and
+//     got no spring at all, and the normal force collapsed to 0 within 2 mm of the stroke).
+// Removal (per update), with n the outward normal of the spring's triangle (current for
+// material, at rest for balance) and s_n = s.n its outward stretch:
 //   - released: s_n > 0 (the spring would pull the tissue towards the withdrawing tool: adhesion)
 //     and the tissue end is no longer inside the tool sphere, |x_t - c| >= radius. This is the
 //     paper's "collision released": points then return to balance on their own.
 //   - pulled off: s_n > release_distance, even with the tissue end still inside the sphere.
-//   - slipped: tangential stretch |s - s_n n| > release_distance (the tool slid along the
-//     surface); a triangle still in contact is re-anchored by the insertion rule in the same
-//     update (stick-slip, not unbounded drag).
-// A candidate spring is inserted only if this rule would keep it (so nothing is inserted and
-// dropped again every step: with the balance anchor, a point its neighbours dragged sideways by
-// more than the release distance gets no spring).
+// Slip (per update, kept springs): when the tool slides, its end moves away from e*(x_t). The
+// tangential offset t = x_s - e*(x_t) is capped at L = min(release_distance, friction * depth),
+// depth = radius - |x_t - c| (>= 0): beyond it the tool end slides along the tool surface,
+// x_s <- e* + (L/|t|) t re-projected onto the sphere. That is Coulomb friction on the spring (the
+// tangential force k|t| is at most friction x the normal push k depth, and at most k x release
+// distance), and stick-slip without removal: the spring keeps its normal stretch while it slips,
+// so the normal force stays continuous during a stroke. (The former rule removed a slipped
+// spring and re-inserted one on the same triangle: force lost and regained in steps, and lost for
+// good when the re-insertion was refused.) As the tissue end leaves the tool, depth -> 0 and so
+// does the tangential pull: releases carry no tangential jump either.
+// A candidate spring is inserted only if the removal rule would keep it (a balance point outside
+// the tool gets no spring, instead of one that goes again in the next step).
 // All of this depends only on the frame and the node positions passed in, so two instances fed
 // the same sequence agree exactly.
 
@@ -68,10 +85,15 @@ enum class SpringAnchor { material, balance };
 
 struct InsertSpringSettings {
   double stiffness = 20;            // k of EACH spring (N/m)
-  double release_distance = 0.001;  // m (see the removal rule)
-  int max_springs = 64;
+  double release_distance = 0.001;  // m (see the removal and slip rules)
+  // A 5 mm sphere pressed 5 mm into the kidney scene's tumour holds ~60 surface triangles; a cap
+  // below that drops springs by the contacts' order, i.e. in steps as that order changes.
+  int max_springs = 256;
   double first_contact_tolerance = 0.02;  // fraction of the radius; Algorithm I stops at epsilon
   SpringAnchor anchor = SpringAnchor::material;
+  // Coulomb coefficient of the slip rule: tangential stretch <= friction x depth. 0.3 is of the
+  // order measured for instruments on wet soft tissue; 0 makes the tool frictionless.
+  double friction = 0.3;
 };
 
 struct InsertedSpring {
@@ -87,6 +109,7 @@ struct InsertedSpring {
 struct SpringUpdate {
   int inserted = 0;
   int removed = 0;
+  int slipped = 0;  // kept springs whose tool end slid this update
 };
 
 class InsertedSprings {
@@ -103,6 +126,11 @@ class InsertedSprings {
   std::span<const InsertedSpring> springs() const { return springs_; }
   const InsertSpringSettings& settings() const { return settings_; }
 
+  // The tool-sphere point nearest a tissue end (e* above).
+  static Eigen::Vector3d frictionless_tool_point(const Eigen::Vector3d& tissue,
+                                                 const Eigen::Vector3d& tool_centre,
+                                                 double tool_radius,
+                                                 const Eigen::Vector3d& fallback);
   // The tissue end by the anchor mode, and the material point itself.
   Eigen::Vector3d tissue_point(const InsertedSpring& s,
                                std::span<const Eigen::Vector3d> positions) const {
@@ -132,6 +160,9 @@ class InsertedSprings {
   // The removal rule, false when the spring goes; insertion applies it too.
   bool keeps(const InsertedSpring& s, const ContactFrame& frame,
              std::span<const Eigen::Vector3d> positions) const;
+  // The slip rule: slides s's tool end so its tangential offset is within the cap.
+  void slip(InsertedSpring& s, const ContactFrame& frame,
+            std::span<const Eigen::Vector3d> positions) const;
 
   InsertSpringSettings settings_;
   std::vector<InsertedSpring> springs_;

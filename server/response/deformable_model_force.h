@@ -2,10 +2,23 @@
 // Deformable-model response force (paper, Sec. II-C: "calculates internal force of each mass point,
 // and then sums them up to get the collision area's response force").
 //
-// Collision area: the model nodes of this step's contact triangles (each node once; fixed nodes
-// left out, the support carries their load). Force on the tool: F = sum over that area of the
-// internal forces (constraints + bindings + damping, MassPointModel::internal_forces) at the
-// tissue state after this step's tissue sub-steps.
+// Collision area: the model nodes (each once; fixed nodes left out, the support carries their
+// load) of every surface triangle in contact with the tool, taken from two places:
+//   - this step's contacts (the preprocessing, at the state the step started from): the nodes
+//     the penalty and insert-spring deformations load;
+//   - the triangles that touch the tool sphere (radius + kAreaBand) at the state after this
+//     step's tissue sub-steps and the deformation's after_tissue_step, the state whose internal
+//     forces are summed: the nodes the contact-surface deformation holds on the tool, including
+//     those the tool slid onto during the step.
+// Why both, and why not the contacts alone (issue #3, the 18.7 N spikes): a placement method
+// moves the points during the step, so the step-start contacts are a different, partial set of
+// the points held at the end. The internal forces between neighbouring held points are large
+// and cancel in the sum only if the sum covers all of them; a partial set keeps the one-sided
+// halves, and the set changed from step to step. Summing over the whole contact patch makes F
+// the net force the patch transmits (its internal forces cancel pairwise), continuous as
+// points enter and leave (they do so at the patch border, with small forces).
+// Force on the tool: F = sum over that area of the internal forces (constraints + bindings +
+// damping, MassPointModel::internal_forces) at the tissue state after this step.
 //
 // Sign and meaning: at a free node m a = f_int + f_ext, so at static equilibrium the contact must
 // push with f_ext = -f_int; the tissue pushes back on the tool with -f_ext = +f_int. Pressing
@@ -29,6 +42,11 @@ namespace hvss::response {
 
 class DeformableModelForce final : public ForceMethod {
  public:
+  // How far outside the tool sphere a triangle still counts as touching it (m): the contact
+  // surface holds its points 1 um inside, the penalty and insert-spring deformations let them
+  // in; 10 um (the contact surface's tolerance) takes in rounding, not the neighbours.
+  static constexpr double kAreaBand = 1e-5;
+
   std::string_view name() const override { return "deformable_model"; }
   Eigen::Vector3d tool_force(const deformation::ContactFrame& frame,
                              const tissue::MassPointModel& model) override;

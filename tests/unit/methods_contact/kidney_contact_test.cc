@@ -98,8 +98,9 @@ TEST(KidneyContactSurface, MethodCost) {
       "%.1f us (%d node + %d face moves, %d passes); resolve of a resolved state %.1f us\n",
       penalty_us, colliding, resolve_first_us, first.node_moves, first.face_moves, first.passes,
       resolve_us);
-  EXPECT_LT(penalty_us, 500);
-  EXPECT_LT(resolve_us, 500);
+  // Reported, not asserted (tests never assert wall-clock times): the work was real.
+  EXPECT_GT(colliding, 0);
+  EXPECT_GT(first.node_moves + first.face_moves, 0);
 }
 
 }  // namespace

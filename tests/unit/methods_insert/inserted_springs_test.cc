@@ -78,10 +78,11 @@ TEST(InsertedSprings, ForceIsMinusStiffnessTimesStretch) {
 
 TEST(InsertedSprings, ActionEqualsReaction) {
   Plane w;
-  InsertedSprings springs(settings(64, 0.01));  // b lies off the tool
+  InsertedSprings springs(settings(64, 0.01));
   const Vector3d centre(0.004, 0.004, kRadius - 0.001);
   Contact a = contact_below(centre);
-  Contact b{0, 1, {0.2, 0.5, 0.3}, {0.007, 0.006, 0}, Vector3d(0.1, 0, 1).normalized(), 0.0002};
+  // On triangle 1 at (5.5, 5, 0) mm, inside the tool.
+  Contact b{0, 1, {0.5, 0.05, 0.45}, {0.0055, 0.005, 0}, Vector3d(0.1, 0, 1).normalized(), 0.0002};
   ContactFrame frame{centre, kRadius, std::nullopt, {a, b}, &w.surfaces};
   springs.update(frame, w.positions);
   ASSERT_EQ(springs.springs().size(), 2u);
@@ -113,13 +114,13 @@ TEST(InsertedSprings, FirstContactAnchorsWhereTheToolFirstTouched) {
 
 TEST(InsertedSprings, OneSpringPerTriangleAndCapped) {
   Plane w;
-  const Vector3d centre(0.003, 0.003, kRadius - 0.0005);
+  const Vector3d centre(0.004, 0.004, kRadius - 0.0005);
   Contact again = contact_below(centre);
   again.barycentric = {0.3, 0.3, 0.4};
-  Contact other{0, 1, {0.2, 0.5, 0.3}, {0.007, 0.006, 0}, {0, 0, 1}, 0.0002};
+  // On triangle 1 at (5.2, 5, 0) mm, inside the tool.
+  Contact other{0, 1, {0.5, 0.02, 0.48}, {0.0052, 0.005, 0}, {0, 0, 1}, 0.0002};
   ContactFrame frame{
       centre, kRadius, std::nullopt, {contact_below(centre), again, other}, &w.surfaces};
-  // Release distance large: the hand-made contact on triangle 1 lies off the tool.
   InsertedSprings springs(settings(64, 0.01));
   EXPECT_EQ(springs.update(frame, w.positions).inserted, 2);
   EXPECT_EQ(springs.update(frame, w.positions).inserted, 0);  // already held
@@ -161,24 +162,43 @@ TEST(InsertedSprings, PulledOffBeyondTheReleaseDistanceEvenInContact) {
   EXPECT_EQ(u.inserted, 0);
 }
 
-TEST(InsertedSprings, SlipsWhenDraggedAlongTheSurface) {
+TEST(InsertedSprings, SlipsWhenDraggedAlongTheSurfaceKeepingItsNormalForce) {
   Plane w;
   InsertedSprings springs(settings());
-  const Vector3d centre(0.002, 0.003, kRadius - 0.0005);
+  const double depth = 0.0005;
+  const Vector3d centre(0.002, 0.003, kRadius - depth);
   ContactFrame pressed{centre, kRadius, std::nullopt, {contact_below(centre)}, &w.surfaces};
   springs.update(pressed, w.positions);
-  // Slid 0.8 mm: sticks (a tangential force resists the slide).
-  const Vector3d slid = centre + Vector3d(0.0008, 0, 0);
-  ContactFrame a{slid, kRadius, std::nullopt, {contact_below(slid)}, &w.surfaces};
-  EXPECT_EQ(springs.update(a, w.positions).removed, 0);
-  EXPECT_LT(springs.tool_force(slid, w.positions).x(), 0);
-  // Slid 1.2 mm: slips and is re-anchored under the tool.
+  const double normal = kStiffness * depth;
+  // Coulomb cap of the tangential stretch (header: min(release distance, friction x depth)).
+  const double cap = std::min(settings().release_distance, settings().friction * depth);
+  // Slid by less than the cap: sticks, a tangential force k x slide resists the slide.
+  const Vector3d a_bit = centre + Vector3d(0.5 * cap, 0, 0);
+  ContactFrame a{a_bit, kRadius, std::nullopt, {contact_below(a_bit)}, &w.surfaces};
+  auto u = springs.update(a, w.positions);
+  EXPECT_EQ(u.removed, 0);
+  EXPECT_EQ(u.slipped, 0);
+  EXPECT_NEAR(springs.tool_force(a_bit, w.positions).x(), -kStiffness * 0.5 * cap, 1e-12);
+  // Slid 1.2 mm, beyond the release distance: the spring stays (the former rule removed it) and
+  // slips. Its tissue end X (the plane does not move here) is now off the tool's axis: the force
+  // is the radial push k (R - |X - c|) out of the tool plus a tangential drag of at most k x the
+  // cap at the new depth (up to the re-projection onto the sphere).
   const Vector3d further = centre + Vector3d(0.0012, 0, 0);
   ContactFrame b{further, kRadius, std::nullopt, {contact_below(further)}, &w.surfaces};
-  const auto u = springs.update(b, w.positions);
-  EXPECT_EQ(u.removed, 1);
-  EXPECT_EQ(u.inserted, 1);
-  EXPECT_NEAR(springs.tool_force(further, w.positions).x(), 0, 1e-12);
+  u = springs.update(b, w.positions);
+  EXPECT_EQ(u.removed, 0);
+  EXPECT_EQ(u.slipped, 1);
+  EXPECT_EQ(u.inserted, 0);  // the triangle holds its spring
+  const auto& spring = springs.springs()[0];
+  const Vector3d x = springs.tissue_point(spring, w.positions);
+  const double now = kRadius - (x - further).norm();
+  ASSERT_GT(now, 0);
+  const Vector3d radial = kStiffness * now * (further - x).normalized();
+  const Vector3d f = springs.tool_force(further, w.positions);
+  const double cap_now = std::min(settings().release_distance, settings().friction * now);
+  EXPECT_LE((f - radial).norm(), kStiffness * cap_now * (1 + cap_now / kRadius));
+  EXPECT_GT(f.z(), 0);  // still pushes the tool out of the tissue
+  EXPECT_GT(normal, 0);
 }
 
 TEST(InsertedSprings, BalanceAnchorStaysAtTheTouchedPointsRestPosition) {
@@ -204,23 +224,28 @@ TEST(InsertedSprings, BalanceAnchorStaysAtTheTouchedPointsRestPosition) {
   EXPECT_EQ(springs.update(back, carried, w.positions).removed, 1);
 }
 
-TEST(InsertedSprings, BalanceAnchorSkipsPointsDraggedSidewaysBeyondTheReleaseDistance) {
+TEST(InsertedSprings, BalanceAnchorStartsRadialAndSkipsRestPointsOutsideTheTool) {
   Plane w;
   auto fixed = settings();
   fixed.anchor = hvss::deformation::SpringAnchor::balance;
   InsertedSprings springs(fixed);
-  // The tissue under the tool was dragged 1.5 mm along x by its neighbours: its rest position is
-  // 1.5 mm behind, more than the 1 mm release distance, so the tool does not hold it.
-  auto rest = w.positions;
-  for (auto& p : rest) p.x() -= 0.0015;
   const Vector3d centre(0.004, 0.003, kRadius - 0.0005);
   ContactFrame frame{centre, kRadius, std::nullopt, {contact_below(centre)}, &w.surfaces};
+  // The tissue under the tool was dragged 4 mm along x by its neighbours: its rest position
+  // (0, 3, 0) mm is outside the tool, which does not hold it: no spring.
+  auto rest = w.positions;
+  for (auto& p : rest) p.x() -= 0.004;
   EXPECT_EQ(springs.update(frame, w.positions, rest).inserted, 0);
-  // Dragged 0.5 mm only: inserted, stretch = tool end - rest point.
-  for (auto& p : rest) p.x() += 0.001;
+  // Dragged 1.5 mm (more than the release distance, the former rule refused it): its rest point
+  // X is inside the tool; the spring starts radial, F = -k (R - |X - c|) (X - c)/|X - c|, with no
+  // tangential stretch however far the placement moved the material point.
+  for (auto& p : rest) p.x() += 0.0025;
   EXPECT_EQ(springs.update(frame, w.positions, rest).inserted, 1);
+  const Vector3d x = springs.springs()[0].balance;
+  const Vector3d u = (x - centre).normalized();
   EXPECT_NEAR(
-      (springs.tool_force(centre, w.positions) + kStiffness * Vector3d(0.0005, 0, -0.0005)).norm(),
+      (springs.tool_force(centre, w.positions) + kStiffness * (kRadius - (x - centre).norm()) * u)
+          .norm(),
       0, 1e-12);
 }
 
