@@ -17,11 +17,10 @@
 //     material tissue end would travel with the tool end and measure nothing. The force is then
 //     k * (how far the tool holds each touched point away from its balance position), pointing
 //     back out of the tissue, released when the tool returns past those points.
-//     Measured on kidney_tumor's press-and-slide path with the contact surface: the 1 mm default
-//     release distance loses the normal force while the tool slides 6 mm (springs behind it slip;
-//     the points ahead, pushed sideways by the placement, are more than 1 mm from balance and get
-//     none); 3-5 mm keeps 0.7-1.6 N of it, with a drag of the same size. The insert-spring
-//     deformation wants the 1 mm (beyond it the springs hold on to the withdrawing tool).
+//     Issue #3: the former slip rule (remove, re-insert with the tool end facing the displaced
+//     material point) lost the normal force within 2 mm of the 6 mm stroke; springs now slip by
+//     sliding their tool end (inserted_springs.h) and start facing their balance point, so the
+//     force stays (kidney press_tumour: 0.44 N at rest, >= 0.17 N over the stroke, 0 withdrawn).
 
 #include "server/deformation/inserted_springs.h"
 #include "server/response/force_method.h"
