@@ -262,7 +262,16 @@ class Server {
       fb.set_command_device_time_ns(command_time);
       fb.set_server_step(step);
       set(*fb.mutable_force(), r.force);
-      fill_contact_model(r, stiffness.update(r), radius, *fb.mutable_model());
+      const Eigen::Matrix3d& k = stiffness.update(r);
+      fill_contact_model(r, k, radius, *fb.mutable_model());
+      if (fb.model().valid()) {
+        const Eigen::Vector3d n = r.force.normalized();
+        const double kn = n.dot(k * n);
+        ++summary_.model_steps;
+        summary_.model_normal_stiffness_mean +=
+            (kn - summary_.model_normal_stiffness_mean) / static_cast<double>(summary_.model_steps);
+        summary_.model_normal_stiffness_max = std::max(summary_.model_normal_stiffness_max, kn);
+      }
       fb.set_server_time_ns(monotonic_ns());
       if (feedback_writer_.write(kSeat, step, fb) == transport::WriteStatus::kOk) {
         ++summary_.feedback_sent;

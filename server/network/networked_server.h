@@ -71,6 +71,9 @@ struct NetworkedServerSummary {
   double mesh_error_bound_m = 0;  // per component: max(scale / 2, threshold) (mesh_codec.h)
   std::vector<FinalMesh> final_meshes;
   uint64_t contact_steps = 0;
+  // n^T S n of the local contact models sent (feedback_model.h), over the steps with a valid one.
+  uint64_t model_steps = 0;
+  double model_normal_stiffness_mean = 0, model_normal_stiffness_max = 0;  // N/m
   double peak_force_n = 0;
   uint64_t non_finite_steps = 0;
   std::map<std::string, uint64_t> dropped;  // "ToolCommand" -> count, "ToolCommand.<reason>" ...
