@@ -176,7 +176,7 @@ class Validator {
     positive(m.insert_spring_stiffness_n_per_m(), "methods.insert_spring_stiffness_n_per_m");
     if (!m.has_insert_spring_release_distance()) m.set_insert_spring_release_distance(0.001);
     positive(m.insert_spring_release_distance(), "methods.insert_spring_release_distance");
-    if (!m.has_insert_spring_max_springs()) m.set_insert_spring_max_springs(64);
+    if (!m.has_insert_spring_max_springs()) m.set_insert_spring_max_springs(256);
     if (m.insert_spring_max_springs() < 1 || m.insert_spring_max_springs() > 4096) {
       fail("methods.insert_spring_max_springs",
            "must be in [1, 4096] (got " + std::to_string(m.insert_spring_max_springs()) + ")");

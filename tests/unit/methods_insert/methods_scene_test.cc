@@ -56,7 +56,7 @@ TEST_F(InsertSpringSceneTest, Defaults) {
   const auto m = parse("").methods();
   EXPECT_DOUBLE_EQ(m.insert_spring_stiffness_n_per_m(), 20);
   EXPECT_DOUBLE_EQ(m.insert_spring_release_distance(), 0.001);
-  EXPECT_EQ(m.insert_spring_max_springs(), 64);
+  EXPECT_EQ(m.insert_spring_max_springs(), 256);
 }
 
 TEST_F(InsertSpringSceneTest, GivenValuesKept) {
