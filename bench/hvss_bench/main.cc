@@ -1,6 +1,8 @@
 // hvss-bench: the project's experiments, one subcommand each.
 //   table3   the paper's Table III (force variance per method, map, smooth; penetration)
+//   latency  issue #5: the closed loop under one-way delay x jitter x loss, three client strategies
 
+#include "bench/hvss_bench/latency_sweep.h"
 #include "bench/hvss_bench/table3.h"
 #include "common/cli/command_line.h"
 #include "server/scene/method_names.h"
@@ -34,6 +36,52 @@ int main(int argc, char** argv) {
   table3->add_flag("--json", json, "Print one JSON object instead of the table");
   table3->fallthrough();  // --log-level after the subcommand
 
+  hvss::bench::SweepSpec sweep;
+  hvss::bench::LatencyOptions lat;
+  std::vector<std::string> strategies{"naive", "local_model", "local_model_guard"};
+  std::string csv_file;
+  bool no_map = false;
+  int jobs = 1;
+  auto* latency = app.add_subcommand(
+      "latency",
+      "Closed loop (simulated PHANToM + hand, servo tick, delay lines, server step) "
+      "on press_tumour under delay x jitter x loss, in-process on a virtual clock");
+  latency->add_option("--scene", scene_file, "Scene file")->capture_default_str();
+  latency->add_option("--strategies", strategies, "naive, local_model, local_model_guard")
+      ->check(CLI::IsMember({"naive", "local_model", "local_model_guard"}))
+      ->capture_default_str();
+  latency->add_option("--delays", sweep.delays_ms, "One-way delays, ms (each direction)")
+      ->check(CLI::Range(0.0, 10000.0))
+      ->capture_default_str();
+  latency
+      ->add_option("--jitter", sweep.jitter_fractions,
+                   "Jitter sigma as fractions of the delay (uniform, FIFO)")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  latency->add_option("--loss", sweep.losses, "Gilbert-Elliott loss rates, each direction")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
+  latency->add_option("--burst", lat.loss_burst_messages, "Mean loss burst length (messages)")
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
+  latency->add_option("--start", lat.start_s, "Start time on the press_tumour path (s)")
+      ->check(CLI::Range(0.0, 4.9))
+      ->capture_default_str();
+  latency
+      ->add_option("--duration", lat.duration_s,
+                   "Run length (s) from --start; 0: to the end of the path (quick runs: "
+                   "--start 1.3 --duration 1.5)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  latency->add_flag("--no-map", no_map, "Render forces unscaled (no map step)");
+  latency->add_option("--seed", lat.seed, "Seed of the delay lines")->capture_default_str();
+  latency->add_option("--jobs", jobs, "Runs in parallel (threads)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  latency->add_flag("--json", json, "Print one JSON object {\"runs\":[...]} instead of the table");
+  latency->add_option("--csv", csv_file, "Also write the table as CSV to this file");
+  latency->fallthrough();
+
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   try {
     if (*table3) {
@@ -41,6 +89,17 @@ int main(int argc, char** argv) {
       t3.deformation = hvss::scene::deformation_methods().at(deformation);
       const auto result = hvss::bench::table3(scene, t3);
       std::cout << (json ? result.dump() + "\n" : hvss::bench::format_table3(result));
+    }
+    if (*latency) {
+      const auto scene = hvss::scene::load_scene(scene_file);
+      sweep.strategies.clear();
+      for (const auto& s : strategies)
+        sweep.strategies.push_back(hvss::bench::strategy_from_string(s));
+      lat.map = !no_map;
+      const auto runs = hvss::bench::run_sweep(scene, hvss::bench::sweep_cases(sweep), lat, jobs);
+      if (!csv_file.empty()) hvss::bench::write_csv(csv_file, runs);
+      std::cout << (json ? hvss::bench::to_json(runs).dump() + "\n"
+                         : hvss::bench::format_table(runs));
     }
     return 0;
   } catch (const std::exception& e) {
