@@ -15,6 +15,7 @@ endif()
 option(HVSS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HVSS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(HVSS_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(HVSS_FUZZ "Build the libFuzzer targets of tests/fuzz and only what they need (clang; preset fuzz)" OFF)
 
 # Executables land in <build>/bin so every preset has the same layout.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -51,4 +52,17 @@ endif()
 if(HVSS_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+# Fuzzing (tests/fuzz, docs/RELIABILITY.md): with HVSS_FUZZ the libFuzzer targets, and the rest of
+# the tree is left out of `all` so the fuzz build compiles only what the targets link; without it,
+# the replay tests of the fuzz corpora, which any compiler builds.
+if(HVSS_FUZZ OR HVSS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+  if(HVSS_FUZZ)
+    foreach(dir proto common server client)
+      set_property(DIRECTORY ${dir} PROPERTY EXCLUDE_FROM_ALL ON)
+    endforeach()
+  endif()
 endif()

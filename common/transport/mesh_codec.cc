@@ -71,8 +71,20 @@ bool MeshDeltaEncoder::encode(uint64_t step, std::span<const double> positions,
 
 bool apply_delta(const hvss::v1::MeshDelta& delta, std::span<double> positions) {
   const std::size_t n = positions.size() / 3;
+  if (delta.displacements_size() != 3 * delta.indices_size()) return false;
   for (uint32_t v : delta.indices()) {
     if (v >= n) return false;
+  }
+  // A finite but huge scale_m (or displacement) passes every message check yet overflows the
+  // positions to Inf (tests/fuzz/regressions/wire/). Checked first so a refused delta changes
+  // nothing (indices are distinct in a checked delta, so each sum is the final value).
+  for (int i = 0; i < delta.indices_size(); ++i) {
+    const std::size_t v = delta.indices(i);
+    for (int c = 0; c < 3; ++c) {
+      if (!std::isfinite(positions[3 * v + c] + delta.scale_m() * delta.displacements(3 * i + c))) {
+        return false;
+      }
+    }
   }
   for (int i = 0; i < delta.indices_size(); ++i) {
     const std::size_t v = delta.indices(i);

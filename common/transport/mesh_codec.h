@@ -50,7 +50,8 @@ class MeshDeltaEncoder {
 };
 
 // Receiver side: applies a checked delta (codec.h) to positions held at delta.base_step().
-// Returns false, leaving positions untouched, if an index is out of range.
+// Returns false, leaving positions untouched, if an index is out of range or a coordinate would
+// not be finite.
 bool apply_delta(const hvss::v1::MeshDelta& delta, std::span<double> positions);
 
 }  // namespace hvss::transport

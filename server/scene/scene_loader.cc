@@ -202,11 +202,21 @@ class Validator {
       fail("timing.server_rate_hz", "must be >= 250 Hz so haptic feedback stays fresh (got " +
                                         str(t.server_rate_hz()) + ")");
     }
+    // Upper bounds so derived integers stay representable (tests/fuzz/regressions/scene/): the
+    // networked server's period is whole nanoseconds (0 above 2 GHz, then a division by zero in
+    // its schedule) and the simulation keeps the sub-step count in an int.
+    if (t.server_rate_hz() > 1e6) {
+      fail("timing.server_rate_hz", "must be <= 1e6 Hz (got " + str(t.server_rate_hz()) + ")");
+    }
     positive(t.tissue_dt_s(), "timing.tissue_dt_s");
     // The server period must hold a whole number of tissue steps: no remainder-time division, so
     // runs are deterministic (DESIGN.md).
     const double period = 1.0 / t.server_rate_hz();
     const double ratio = period / t.tissue_dt_s();
+    if (ratio > 1e6) {
+      fail("timing.tissue_dt_s", "at most 1e6 tissue steps per server step (got " + str(ratio) +
+                                     " with tissue_dt_s " + str(t.tissue_dt_s()) + " s)");
+    }
     if (ratio < 1 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
       fail("timing.tissue_dt_s", "the server period (" + str(period) +
                                      " s) must be a whole multiple of the tissue step (got " +
