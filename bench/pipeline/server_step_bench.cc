@@ -3,9 +3,10 @@
 //
 //   build/bin/server_step_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
-// BM_ServerStep/pressed times steps with the tool pressed 5 mm into the tumour (the costly
-// case); BM_ServerStep/free with the tool in the air. Counter cpu_ms_per_sim_ms = CPU time per
-// iteration / server period; <= 1 means real time on one core.
+// *_Pressed times steps with the tool pressed 5 mm into the tumour (the costly case), *_Free
+// with the tool in the air; Penalty = penalty + penalty, Paper = contact surface + insert spring.
+// Counter cpu_ms_per_sim_ms = CPU time per iteration / server period; <= 1 means real time on one
+// core.
 
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
@@ -49,9 +50,14 @@ void run(benchmark::State& state, const std::string& deformation, const std::str
 
 void BM_ServerStep_Penalty_Pressed(benchmark::State& s) { run(s, "PENALTY", "PENALTY", true); }
 void BM_ServerStep_Penalty_Free(benchmark::State& s) { run(s, "PENALTY", "PENALTY", false); }
+// The paper's pair, the scene's default.
+void BM_ServerStep_Paper_Pressed(benchmark::State& s) {
+  run(s, "CONTACT_SURFACE", "INSERT_SPRING", true);
+}
 
 }  // namespace
 
 BENCHMARK(BM_ServerStep_Penalty_Pressed)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_ServerStep_Penalty_Free)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_ServerStep_Paper_Pressed)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
 BENCHMARK_MAIN();

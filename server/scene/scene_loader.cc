@@ -75,10 +75,20 @@ class Validator {
     backtracking(*s.mutable_backtracking());
     timing(*s.mutable_timing());
     if (s.integrator() == v1::INTEGRATOR_UNSPECIFIED) s.set_integrator(v1::IMPLICIT_EULER);
+    solver(*s.mutable_solver());
     vec(s.gravity(), "gravity");
   }
 
  private:
+  void solver(v1::Solver& s) const {
+    if (s.preconditioner() == v1::PRECONDITIONER_UNSPECIFIED) s.set_preconditioner(v1::TWO_LEVEL);
+    if (!s.has_cg_tolerance()) s.set_cg_tolerance(1e-2);
+    finite(s.cg_tolerance(), "solver.cg_tolerance");
+    if (!(s.cg_tolerance() > 0 && s.cg_tolerance() < 1)) {
+      fail("solver.cg_tolerance", "must be in (0, 1) (got " + str(s.cg_tolerance()) + ")");
+    }
+  }
+
   [[noreturn]] void fail(const std::string& field, const std::string& why) const {
     throw SceneError(std::string(source_) + ": " + field + ": " + why);
   }

@@ -90,6 +90,12 @@ TissueScene build_tissue_scene(const v1::Scene& scene, const SceneMeshes& meshes
                   {}};
   const auto& g = scene.gravity();
   out.model.set_gravity({g.x(), g.y(), g.z()});
+  tissue::ImplicitSolverOptions solver = out.model.solver_options();
+  solver.preconditioner = scene.solver().preconditioner() == v1::BLOCK_JACOBI
+                              ? tissue::ImplicitSolverOptions::Preconditioner::block_jacobi
+                              : tissue::ImplicitSolverOptions::Preconditioner::two_level;
+  if (scene.solver().has_cg_tolerance()) solver.cg_tolerance = scene.solver().cg_tolerance();
+  out.model.set_solver_options(solver);
 
   for (int i = 0; i < scene.objects_size(); ++i) {
     TissueSurface surface{scene.objects(i).name(), i, meshes.objects[i].surface.triangles};

@@ -123,6 +123,9 @@ TEST_F(SceneLoaderTest, OutOfRangeValues) {
                "objects[1].bind_stiffness_n_per_m");
   expect_error("radius: 0.005", "radius: inf", "tool.radius: must be a finite number");
   expect_error("radius: 0.005", "radius: nan", "tool.radius: must be a finite number");
+  expect_error("timing {", "solver { cg_tolerance: 1 }\n      timing {",
+               "solver.cg_tolerance: must be in (0, 1)");
+  expect_error("timing {", "solver { cg_tolerance: -0.1 }\n      timing {", "solver.cg_tolerance");
 }
 
 TEST_F(SceneLoaderTest, InconsistentReferences) {
