@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
   std::string scene_file, mesh_out;
   hvss::client::ClientNetworkOptions net;
   double wait_server = 10.0, mesh_wait = 5.0;
-  bool mesh = false;
+  bool mesh = false, no_guard = false;
   app.add_option("--device", device_name, "Device back-end")
       ->check(CLI::IsMember(hvss::device::device_names()))
       ->capture_default_str();
@@ -193,6 +193,9 @@ int main(int argc, char** argv) {
                  "With --mesh-out: wait up to this long (s) for the server's final mesh step")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_flag("--no-guard", no_guard,
+               "Networked: no feedback watchdog and passivity guard (issue #5; on by default "
+               "with --server)");
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   if (!mesh_out.empty()) mesh = true;
@@ -216,6 +219,16 @@ int main(int argc, char** argv) {
   try {
     hvss::servo::ServoConfig config;
     config.map_enabled = !no_map;
+    // Over a network the feedback can be late or stop: fade it out instead of holding it, and keep
+    // the device port passive (client/servo/feedback_watchdog.h, passivity_controller.h).
+    if (server && !no_guard) {
+      config.watchdog_enabled = true;
+      config.passivity_enabled = true;
+      if (!scene_file.empty()) {
+        config.watchdog.server_period_s =
+            1.0 / hvss::scene::load_scene(scene_file).timing().server_rate_hz();
+      }
+    }
     hvss::device::DeviceOptions device_options;
     device_options.servo_period = 1.0 / config.rate_hz;
     device_options.target = press_and_stroke;
