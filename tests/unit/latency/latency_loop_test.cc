@@ -1,0 +1,69 @@
+// Pins the verdicts of issue #5's latency experiment at a few points of the sweep: the in-process
+// closed loop of bench/hvss_bench/latency_loop.h (simulated PHANToM + hand, the client's servo
+// tick, delay lines both ways, the real kidney Simulation) on a virtual clock. Deterministic: the
+// same case gives the same numbers on every machine, so the thresholds below are not timing
+// bands. A short stretch of press_tumour (touch, press, start of the stroke) keeps each run to
+// about a second of CPU.
+
+#include "bench/hvss_bench/latency_loop.h"
+#include "server/scene/scene_loader.h"
+#include "server/scene/scene_meshes.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace hvss::bench {
+namespace {
+
+// Loaded per test (a few tens of ms): no state shared between tests.
+class LatencyLoopTest : public testing::Test {
+ protected:
+  LatencyRun run(Strategy s, double delay_ms) const {
+    LatencyOptions o;
+    o.start_s = 1.3;     // just above the tumour: contact begins at 1.5 s
+    o.duration_s = 1.5;  // touch, press 5 mm, the first part of the stroke
+    return run_latency_case(scene_, meshes_, {s, delay_ms * 1e-3, 0, 0}, o);
+  }
+
+  v1::Scene scene_ = scene::load_scene(std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt");
+  scene::SceneMeshes meshes_ = scene::load_scene_meshes(scene_);
+};
+
+TEST_F(LatencyLoopTest, GuardedLocalModelStaysBoundedAndPassiveAt50ms) {
+  const auto r = run(Strategy::local_model_guard, 50);
+  EXPECT_TRUE(r.stable) << r.reason;
+  EXPECT_GT(r.peak_force_n, 0.1);  // the contact is felt
+  EXPECT_LT(r.peak_force_n, 2.0);  // below the map's ceiling: bounded
+  // The guard keeps the port passive: it never gave back net energy (the observer's residue
+  // within one tick's force times velocity change is all the dip it allows).
+  EXPECT_GE(r.energy_j, -1e-6);
+  EXPECT_GE(r.min_energy_j, -1e-4);
+  EXPECT_EQ(r.device_force.size(), 1500u);
+}
+
+TEST_F(LatencyLoopTest, GuardedLocalModelStaysPassiveAt200ms) {
+  const auto r = run(Strategy::local_model_guard, 200);
+  EXPECT_TRUE(r.stable) << r.reason;
+  EXPECT_GE(r.energy_j, -1e-6);
+  EXPECT_LT(r.peak_force_n, 2.0);
+}
+
+TEST_F(LatencyLoopTest, NaiveHoldGeneratesEnergyAt200ms) {
+  // Holding the last response force 400 ms round trip late renders a wall that pushes back
+  // harder on the way out than on the way in: the port generates energy.
+  const auto r = run(Strategy::naive, 200);
+  EXPECT_FALSE(r.stable);
+  EXPECT_NE(r.reason.find("energy"), std::string::npos) << r.reason;
+  EXPECT_LT(r.energy_j, -1e-4);
+}
+
+TEST(LatencyMetrics, RmsErrorIsRelativeToTheReferencePeak) {
+  const std::vector<Eigen::Vector3d> ref{{0, 0, 0}, {0, 0, 2}};
+  const std::vector<Eigen::Vector3d> run{{0, 0, 1}, {0, 0, 1}};
+  EXPECT_DOUBLE_EQ(rms_error_rel(run, ref), 0.5);  // rms 1 N over a 2 N peak
+  EXPECT_DOUBLE_EQ(rms_error_rel(ref, ref), 0.0);
+}
+
+}  // namespace
+}  // namespace hvss::bench
