@@ -84,7 +84,7 @@ ContactResolution resolve_onto_tool(const ContactFrame& frame, tissue::MassPoint
   // The contact surface, a hair inside the tool so the points stay in contact (header), and the
   // depth below which a point counts as penetrating (so held points are not re-placed).
   const double target = r - options.margin;
-  const double trigger = r - 2 * options.margin;
+  const double trigger = r - std::max(options.trigger_depth, 2 * options.margin);
   // Away from the tool, for a point exactly at the centre (contact normals point to the tool).
   const Eigen::Vector3d fallback = frame.in_contact()
                                        ? Eigen::Vector3d(-frame.contacts.front().normal)
@@ -144,13 +144,113 @@ ContactResolution resolve_onto_tool(const ContactFrame& frame, tissue::MassPoint
 }
 
 void ContactSurfaceDeformation::apply(const ContactFrame& frame, tissue::MassPointModel& model) {
-  model.clear_external_forces();
-  last_ = resolve_onto_tool(frame, model, options_);
+  if (options_.hold_stiffness > 0) {
+    // The hold resolves shallow penetrations inside the implicit solve; only points deeper than
+    // place_depth (a tool jump) are placed first, so the spring never starts far from its anchor.
+    ContactSurfaceOptions pre = options_;
+    pre.trigger_depth = std::max(options_.place_depth, 2 * options_.margin);
+    resolve_onto_tool(frame, model, pre);
+  } else {
+    last_ = resolve_onto_tool(frame, model, options_);
+  }
+  hold(frame, model);
+}
+
+void ContactSurfaceDeformation::hold(const ContactFrame& frame, tissue::MassPointModel& model) {
+  const int count = model.node_count();
+  if (static_cast<int>(slot_.size()) != count) {
+    // First step (or a new model): no loads but ours from here on.
+    model.clear_external_forces();
+    held_.clear();
+    slot_.assign(count, -1);
+  }
+  // Let go of the previous step's holds; the ones that stay are set again below (an unchanged
+  // load does not wake a sleeping model, so only really released nodes are touched now).
+  // Unilateral (active set): a node whose hold pulled it towards the tool at the end of the last
+  // sub-steps (its load f - K (x - x0) along n negative: the tissue was leaving) is released.
+  std::vector<int> previous;
+  previous.reserve(held_.size());
+  std::vector<int>& released = released_;
+  released.clear();
+  for (const Hold& h : held_) {
+    previous.push_back(h.node);
+    slot_[h.node] = -1;
+    if (h.pulled) released.push_back(h.node);
+  }
+  for (int node : released) slot_[node] = -2;  // not held again this step
+  held_.clear();
+
+  const double k = options_.hold_stiffness;
+  if (k > 0 && frame.surfaces != nullptr) {
+    const auto x = model.positions();
+    const Eigen::Vector3d& c = frame.tool_centre;
+    const double r = frame.tool_radius;
+    const double target = r - options_.margin;
+    const double inside = r - 0.5 * options_.margin;  // held: on or inside the contact surface
+    const auto bodies = tool_bodies(frame, model);
+    const auto surfaces = all_surfaces(frame);
+    const double band = options_.hold_band;
+    const auto faces = overlapping_faces(*frame.surfaces, surfaces, x, c, inside + band);
+    const auto add = [&](int node, const Eigen::Vector3d& f, const Eigen::Matrix3d& stiffness) {
+      if (slot_[node] == -2) return;
+      if (slot_[node] < 0) {
+        slot_[node] = static_cast<int>(held_.size());
+        held_.push_back({node, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero(), x[node], false});
+      }
+      held_[slot_[node]].force += f;
+      held_[slot_[node]].stiffness += stiffness;
+    };
+    // Every face that cuts into the contact surface, at its closest point (header): this covers
+    // the surface nodes inside the tool (a face whose closest point is that node) and the coarse
+    // case of faces cut while their vertices are outside.
+    for (const auto& face : faces) {
+      if (face.distance < 1e-12) continue;
+      const Eigen::Vector3d n = (face.point - c) / face.distance;
+      const double e = std::max(0.0, target - face.distance);
+      for (int j = 0; j < 3; ++j) {
+        const double b = face.barycentric[j];
+        if (b <= 0 || model.is_fixed(face.nodes[j])) continue;
+        add(face.nodes[j], k * b * e * n, k * b * n * n.transpose());
+      }
+    }
+    // Nodes inside the tool that no such face holds (interior nodes of a deep press).
+    for (const auto& [first, last] : bodies) {
+      if (faces.empty()) break;  // nothing reaches into the sphere
+      for (int i = first; i < last; ++i) {
+        if (model.is_fixed(i) || slot_[i] != -1) continue;
+        const Eigen::Vector3d v = x[i] - c;
+        const double d = v.norm();
+        if (d >= inside || d < 1e-12) continue;
+        const Eigen::Vector3d n = v / d;
+        add(i, k * (target - d) * n, k * n * n.transpose());
+      }
+    }
+  }
+  for (int node : previous) {
+    if (slot_[node] < 0) model.set_external_force(node, Eigen::Vector3d::Zero());
+  }
+  for (int node : released) slot_[node] = slot_[node] == -2 ? -1 : slot_[node];
+  for (const Hold& h : held_) model.set_external_force(h.node, h.force, h.stiffness);
 }
 
 void ContactSurfaceDeformation::after_tissue_step(const ContactFrame& frame,
                                                   tissue::MassPointModel& model) {
-  last_ = resolve_onto_tool(frame, model, options_);
+  // The hold's reaction on the tool at the state the sub-steps reached (the load each node felt,
+  // f - K (x - x0), as the integrator evaluates it).
+  hold_force_.setZero();
+  const auto x = model.positions();
+  for (Hold& h : held_) {
+    const Eigen::Vector3d load = h.force - h.stiffness * (x[h.node] - h.reference);
+    hold_force_ -= load;
+    // K (x - c) points out of the tool (K = k n n^T, n from the centre): a load against it pulls.
+    const Eigen::Vector3d out = h.stiffness * (x[h.node] - frame.tool_centre);
+    h.pulled = out.norm() > 0 && load.dot(out.normalized()) < -options_.release_force;
+  }
+  ContactSurfaceOptions post = options_;
+  // With the hold, a held point sinks by its load / hold_stiffness: re-placing it at every step
+  // would jolt the tissue, so only what sinks beyond half the tolerance is placed.
+  if (options_.hold_stiffness > 0) post.trigger_depth = 0.5 * options_.tolerance;
+  last_ = resolve_onto_tool(frame, model, post);
 }
 
 }  // namespace hvss::deformation

@@ -36,11 +36,41 @@
 // rounding jitter) and nothing penetrates by more than 2 um, well inside the tolerance; a held
 // point the tissue pulls away from the tool leaves the contact set on its own (unilateral).
 //
-// Internal forces: the resolved nodes are displaced into the tissue, the tissue is compressed and
-// its internal forces push them back towards the tool during the tissue sub-steps (there is no
-// constraint API in MassPointModel to hold them). after_tissue_step() therefore resolves again
-// after the sub-steps, so the state the client renders and the force step reads has no
-// penetration; the compression the tissue keeps is what the deformable-model force reads.
+// Internal forces and the hold (issue #3): placing a node only sets its position. During the
+// tissue sub-steps the compressed tissue pushed the placed nodes straight back into the tool, and
+// the next placement removed that motion again (with its velocity), so the tool's push never
+// reached the body: with the deformable-model force the tool read ~6.6 N at rest while the hilum
+// support carried ~0.01 N. The tissue the tool touches is therefore held DURING the sub-steps by
+// the constraint force of the contact surface in its stiff-spring form, taken implicitly
+// (MassPointModel::set_external_force with stiffness; Baraff & Witkin 1998 enforce contact
+// constraints inside backward Euler the same way). On the kidney the 5 mm tool touches the coarse
+// tumour (edges ~2.5 mm) on 1-3 faces at their interiors, vertices outside, so the hold is per
+// face (Spillmann & Teschner's coarse-sampling case is the usual one here):
+//   every face whose closest point q to the centre c lies within hold_band outside the contact
+//   surface (|q - c| < r - margin/2 + hold_band), n = (q - c)/|q - c|, barycentric b:
+//     e = max(0, target - |q - c|),  f_k = k_hold b_k e n,  K_k = k_hold b_k n n^T   (vertex k)
+//   i.e. a frictionless spring (along n only: Spillmann & Teschner resolve along the
+//   least-displacement direction, so held tissue may slide along the tool) anchored on the
+//   contact surface (target = r - margin), lumped by row sums as the penalty contact does; plus
+//   k_hold (target - d) n, k_hold n n^T on any node inside the tool that no such face holds.
+//   Why the band: a face a few um outside at the step's start (the tool slid on) gets no force
+//   but the stiffness, so it cannot sink into the tool during the solve. Without it the contact
+//   engaged only after the sub-steps, by placement, and the kinematic jolts made the tumour bounce
+//   off the sliding tool (up to 14 N of deformable-model force during the stroke). The price: a
+//   face in the band is stopped up to hold_band (50 um) before the contact surface, for one step.
+//   k_hold = 1e5 N/m: a face carrying the whole 0.1 N sinks 1 um (below the 5 um re-placement
+//   trigger), so at rest nothing is re-placed, the state is stationary and the model can sleep
+//   (re-setting an unchanged load does not wake it); ~1e3 x a tissue node's stiffness, which
+//   block-Jacobi takes in its 3x3 diagonal blocks (CG iterations measured in docs/RESULTS.md).
+//   Unilateral (an active set: the constraint force only pushes): a node whose hold pulled it
+//   into the tool by more than release_force at the end of the last sub-steps (the tissue was
+//   leaving) is not held for one step, and a face beyond the band is not held at all.
+// apply() places only points deeper than place_depth (a tool jump) before holding; the rest is
+// resolved by the hold inside the solve. after_tissue_step() reads the hold's reaction
+// (hold_force()) and places whatever still penetrates by more than half the tolerance, so the
+// state the client renders and the force step reads stays within the tolerance. The tool force
+// is the hold's reaction, which the deformable-model force reads as the internal forces of the
+// held patch (at rest f_int = -f_hold): it now equals the load on the hilum support.
 
 #include "server/deformation/contact_frame.h"
 #include "server/deformation/deformation_method.h"
@@ -49,6 +79,7 @@
 #include <Eigen/Core>
 
 #include <span>
+#include <vector>
 
 namespace hvss::deformation {
 
@@ -56,6 +87,19 @@ struct ContactSurfaceOptions {
   double margin = 1e-6;     // resolved points end at radius - margin: in contact (m, see above)
   double tolerance = 1e-5;  // accepted remaining penetration of any node or face (m)
   int max_passes = 12;      // node + face passes per resolution
+  // Only points deeper than this are moved (m); below 2 margins it is 2 margins (see above).
+  double trigger_depth = 0;
+  // Stiffness of the hold per node (N/m, see above); 0 disables the hold (placement only).
+  double hold_stiffness = 1e5;
+  // With the hold, points deeper than this are placed before the sub-steps (m, see above).
+  double place_depth = 1e-4;
+  // Faces this far outside the contact surface are held too, with no force at their position
+  // (see above): the contact engages within the sub-steps instead of after them (m).
+  double hold_band = 5e-5;
+  // A hold that pulled its node into the tool by more than this at the end of the sub-steps is
+  // released (N, see above). Not 0: stopping a node that arrives at the contact surface with the
+  // speed of the tool's last step takes a small inward load (~m v / h ~ 1e-5 N on the kidney).
+  double release_force = 1e-4;
 };
 
 struct ContactResolution {
@@ -86,15 +130,36 @@ class ContactSurfaceDeformation final : public DeformationMethod {
  public:
   explicit ContactSurfaceDeformation(ContactSurfaceOptions options = {}) : options_(options) {}
   std::string_view name() const override { return "contact_surface"; }
-  // Clears any external forces (the method works by placement, not forces) and resolves.
+  // Resolves, then holds the nodes on the contact surface during the sub-steps (see above).
   void apply(const ContactFrame& frame, tissue::MassPointModel& model) override;
-  // Resolves again what the tissue sub-steps pushed back into the tool.
+  // Reads the hold's reaction, then resolves again what the sub-steps let sink into the tool.
   void after_tissue_step(const ContactFrame& frame, tissue::MassPointModel& model) override;
   const ContactResolution& last_resolution() const { return last_; }
+  const ContactSurfaceOptions& options() const { return options_; }
+  // Takes effect from the next apply() (loop::Simulation turns the hold off for the insert-spring
+  // force, see simulation.cc).
+  void set_options(const ContactSurfaceOptions& options) { options_ = options; }
+  // Force of the hold on the tool at the end of the last sub-steps, before the final resolution:
+  // -(sum of the hold forces on the tissue) (N). Zero without a hold.
+  const Eigen::Vector3d& hold_force() const { return hold_force_; }
+  int held_nodes() const { return static_cast<int>(held_.size()); }
 
  private:
+  struct Hold {
+    int node;
+    Eigen::Vector3d force;      // at the anchor-time position
+    Eigen::Matrix3d stiffness;  // -df/dx
+    Eigen::Vector3d reference;  // position at which `force` was set
+    bool pulled;                // at the end of the sub-steps the hold pulled it into the tool
+  };
+  void hold(const ContactFrame& frame, tissue::MassPointModel& model);
+
   ContactSurfaceOptions options_;
   ContactResolution last_;
+  std::vector<Hold> held_;     // this step's holds, one per node
+  std::vector<int> slot_;      // per node: index into held_, or -1 (scratch)
+  std::vector<int> released_;  // scratch: holds let go this step
+  Eigen::Vector3d hold_force_{0, 0, 0};
 };
 
 }  // namespace hvss::deformation

@@ -43,9 +43,11 @@ namespace hvss::response {
 class DeformableModelForce final : public ForceMethod {
  public:
   // How far outside the tool sphere a triangle still counts as touching it (m): the contact
-  // surface holds its points 1 um inside, the penalty and insert-spring deformations let them
-  // in; 10 um (the contact surface's tolerance) takes in rounding, not the neighbours.
-  static constexpr double kAreaBand = 1e-5;
+  // surface holds the faces within its hold band (ContactSurfaceOptions::hold_band, 50 um) of the
+  // tool, so all the faces that carry its hold force are in the area; the penalty and
+  // insert-spring deformations let the points in. Well below an edge (~2.5 mm): not the
+  // neighbours.
+  static constexpr double kAreaBand = 5e-5;
 
   std::string_view name() const override { return "deformable_model"; }
   Eigen::Vector3d tool_force(const deformation::ContactFrame& frame,

@@ -120,17 +120,26 @@ TEST_P(Combination, PressTumourPath) {
 
   // Action = reaction at rest, where force and deformation measure the same interaction: the
   // penalty and insert-spring deformations push the tissue with forces, which the deformable
-  // model (any) and the matching force method read back. Not checked: the contact surface moves
-  // points (the penalty force then reads ~0 and the balance-anchored insert spring is a proxy;
-  // docs/RESULTS.md), and the mixed force-based pairs measure a different law than they apply.
+  // model (any) and the matching force method read back; the contact surface holds the touched
+  // tissue with the implicit hold during the sub-steps (contact_surface.h), whose reaction the
+  // deformable model reads (issue #3: it read ~6.6 N against a 0.01 N support load before the
+  // hold). Not checked: the penalty force with the contact surface (it reads ~0: no penetration
+  // is left), the balance-anchored insert spring (a proxy; docs/RESULTS.md), and the mixed
+  // force-based pairs, which measure a different law than they apply.
   const bool consistent =
-      d != hvss::v1::DEFORMATION_CONTACT_SURFACE &&
-      (f == hvss::v1::FORCE_DEFORMABLE_MODEL ||
-       (d == hvss::v1::DEFORMATION_PENALTY && f == hvss::v1::FORCE_PENALTY) ||
-       (d == hvss::v1::DEFORMATION_INSERT_SPRING && f == hvss::v1::FORCE_INSERT_SPRING));
+      f == hvss::v1::FORCE_DEFORMABLE_MODEL ||
+      (d == hvss::v1::DEFORMATION_PENALTY && f == hvss::v1::FORCE_PENALTY) ||
+      (d == hvss::v1::DEFORMATION_INSERT_SPRING && f == hvss::v1::FORCE_INSERT_SPRING);
   if (consistent) {
     ASSERT_GT(r.support_at_press.norm(), 0);
     EXPECT_LE((r.force_at_press - r.support_at_press).norm(), 0.1 * r.support_at_press.norm());
+  }
+
+  // Contact surface + deformable model: the force stays in the range the other methods measure
+  // on this path (0.05-1 N), with no spike during the stroke (issue #3: 18.7 N, then 7.3 N).
+  if (d == hvss::v1::DEFORMATION_CONTACT_SURFACE && f == hvss::v1::FORCE_DEFORMABLE_MODEL) {
+    EXPECT_GE(r.force_at_press.norm(), 0.05);
+    EXPECT_LE(r.max_force, 1.0);
   }
 
   // The paper's pair keeps its normal force while the tool strokes sideways pressed 5 mm in.
