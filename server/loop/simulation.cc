@@ -74,6 +74,8 @@ StepResult Simulation::step(const Eigen::Vector3d& tool_target) {
   out.force = force_->tool_force(frame, tissue_.model);
   out.finite = tissue_.model.finite() && out.force.allFinite();
   if (!out.force.allFinite()) out.force.setZero();
+  out.tool_stiffness = force_->tool_stiffness();
+  if (out.tool_stiffness && !out.tool_stiffness->allFinite()) out.tool_stiffness.reset();
 
   previous_tool_ = tool_target;
   ++steps_;

@@ -27,6 +27,9 @@ struct StepResult {
   bool tunnelled = false;
   bool finite = true;     // the tissue state is free of NaN/Inf
   int cg_iterations = 0;  // summed over this step's tissue sub-steps (0 while asleep)
+  // The force method's local stiffness -dF/dx at this step (ForceMethod::tool_stiffness; N/m),
+  // when it has one: the client's local contact model uses it (network/feedback_model.h).
+  std::optional<Eigen::Matrix3d> tool_stiffness;
 };
 
 class Simulation {

@@ -62,6 +62,13 @@ const Eigen::Matrix3d& ContactStiffnessEstimator::update(const loop::StepResult&
   f_prev_ = step.force;
   have_previous_ = true;
 
+  if (step.tool_stiffness) {
+    // The force method's own tangent (ForceMethod::tool_stiffness): used as it is, symmetrised
+    // and projected like the estimate; the secant above keeps learning for when it is absent.
+    s_ = project_to_device(*step.tool_stiffness, settings_.device_max_n_per_m);
+    if (!s_.allFinite()) s_.setZero();
+    return s_;
+  }
   const Eigen::Vector3d n = step.force.normalized();
   const double lambda = settings_.prior_weight_m * settings_.prior_weight_m;
   const Eigen::Matrix3d k0 = -settings_.prior_n_per_m * n * n.transpose();

@@ -13,12 +13,14 @@
 // No contact, or a contact with no force (no direction to build n from): valid = false and the
 // client fades its force to zero.
 //
-// Why an estimate, for every force method: the stiffness the user should feel is dF/dx of the
-// force method actually running (penalty: k times however many contact points the
-// Heidelberger depth spreads the load over; deformable model: the tissue's reaction, which also
-// carries inertia; insert spring: k times the springs alive, projected), and none of the methods
-// exposes that tangent through loop::StepResult. What every method does give is (tool, force) per
-// step, so S is the least-squares secant of the force over the tool's recent motion:
+// Where S comes from: the stiffness the user should feel is dF/dx of the force method actually
+// running. When the method reports it (loop::StepResult::tool_stiffness, from
+// ForceMethod::tool_stiffness: penalty, the sum of its contacts' k r r^T / k b n n^T; insert
+// spring, k per sticking spring and k across the slip direction per slipping one), S is that
+// tangent, symmetrised and projected into the device limits as below. Otherwise (deformable
+// model: its frozen-state tangent is 0, the felt stiffness is the tissue's compliance) S is
+// estimated from what every method gives, (tool, force) per step: the least-squares secant of
+// the force over the tool's recent motion:
 //   minimise  sum_i w_i |df_i - K dx_i|^2 + lambda |K - K_0|^2      (dx_i, df_i: step to step)
 //   K = (A + lambda K_0)(B + lambda I)^-1,  A = sum w df dx^T,  B = sum w dx dx^T
 //  * forgetting by DISTANCE travelled, w = exp(-(travel since the sample) / memory_m), not by time:

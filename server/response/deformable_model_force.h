@@ -52,6 +52,12 @@ class DeformableModelForce final : public ForceMethod {
   std::string_view name() const override { return "deformable_model"; }
   Eigen::Vector3d tool_force(const deformation::ContactFrame& frame,
                              const tissue::MassPointModel& model) override;
+  // None: with the tissue held fixed, F (internal forces at the tissue state) does not depend
+  // on the tool at all, so the frozen-state tangent is 0, which would render a contact with no
+  // stiffness. The stiffness the user should feel is the tissue's quasi-static compliance seen
+  // through the contact (a Schur complement of the whole stiffness matrix), not available from
+  // one force evaluation; the server's secant estimate over the tool's motion measures exactly
+  // that, so it is used instead (tool_stiffness() = nullopt).
 
  private:
   std::vector<Eigen::Vector3d> internal_;  // scratch, node_count()

@@ -35,12 +35,18 @@ class InsertSpringForce final : public ForceMethod {
   std::string_view name() const override { return "insert_spring"; }
   Eigen::Vector3d tool_force(const deformation::ContactFrame& frame,
                              const tissue::MassPointModel& model) override;
+  // F = -k sum_i (c + r_i - x_t,i): the tool ends move rigidly with the tool, so a sticking
+  // spring adds k I. A spring at its slip cap (|t| = L, inserted_springs.h) slides its tool end
+  // with the tool along its tangential offset t: no stiffness along t, k across it, so it adds
+  // k (I - t t^T / |t|^2).
+  std::optional<Eigen::Matrix3d> tool_stiffness() const override { return stiffness_; }
 
   const deformation::InsertedSprings& springs() const { return springs_; }
 
  private:
   deformation::InsertedSprings springs_;
   std::vector<Eigen::Vector3d> step_start_;  // tissue positions at the start of the next step
+  Eigen::Matrix3d stiffness_ = Eigen::Matrix3d::Zero();
 };
 
 }  // namespace hvss::response

@@ -167,6 +167,31 @@ TEST(ContactStiffness, ProjectionKeepsWhatIsAlreadyInside) {
   EXPECT_TRUE(project_to_device(s, kDevice).isApprox(s, 1e-12));
 }
 
+// Issue #4: a force method that reports its tangent (loop::StepResult::tool_stiffness) is used
+// as reported, symmetrised and projected; without one the secant estimate is the fallback.
+TEST(ContactStiffness, UsesTheForceMethodsOwnStiffnessWhenReported) {
+  Field field;
+  field.s_true = 800.0 * Eigen::Vector3d::UnitZ() * Eigen::Vector3d::UnitZ().transpose();
+  ContactStiffnessEstimator est;
+  run(est, field, 400);  // the secant has learnt the field
+  loop::StepResult r = field.at(field.x0);
+  Eigen::Matrix3d reported;
+  reported << 500, 40, 0, 20, 600, 0, 0, 0, 900;  // asymmetric: symmetrised
+  r.tool_stiffness = reported;
+  const Eigen::Matrix3d s = est.update(r);
+  EXPECT_TRUE(s.isApprox(0.5 * (reported + reported.transpose()), 1e-12));
+  // Beyond the device (z renders at most 1480 N/m) it is clamped like the estimate.
+  r.tool_stiffness = 5000.0 * Eigen::Matrix3d::Identity();
+  EXPECT_TRUE(est.update(r).isApprox(kDevice.asDiagonal().toDenseMatrix(), 1e-9));
+  EXPECT_TRUE(within_device(est.stiffness()));
+  // A non-finite report never reaches the wire.
+  r.tool_stiffness = Eigen::Matrix3d::Constant(std::nan(""));
+  EXPECT_TRUE(est.update(r).allFinite());
+  // No report: back to the secant, which kept learning meanwhile (~800 N/m along z).
+  r.tool_stiffness.reset();
+  EXPECT_NEAR(est.update(r)(2, 2), 800.0, 40.0);
+}
+
 TEST(FillContactModel, ValidContactCarriesMinusTheStiffness) {
   loop::StepResult r;
   r.contact = true;
