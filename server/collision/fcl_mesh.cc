@@ -130,4 +130,23 @@ std::vector<int> FclMesh::sphere_triangles(const Eigen::Vector3d& centre, double
   return ids;
 }
 
+std::optional<double> FclMesh::sphere_time_of_contact(const Eigen::Vector3d& from,
+                                                      const Eigen::Vector3d& to,
+                                                      double radius) const {
+  const fcl::Sphered sphere(radius);
+  const fcl::Transform3d mesh_pose = fcl::Transform3d::Identity();
+  const fcl::Transform3d begin{fcl::Translation3d(from)}, end{fcl::Translation3d(to)};
+  fcl::ContinuousCollisionRequestd request;
+  request.ccd_motion_type = fcl::CCDM_TRANS;
+  request.ccd_solver_type = fcl::CCDC_NAIVE;
+  request.num_max_iterations = 64;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  request.toc_err = 1e-6;
+  fcl::ContinuousCollisionResultd result;
+  fcl::continuousCollide(impl_->model.get(), mesh_pose, mesh_pose, &sphere, begin, end, request,
+                         result);
+  if (!result.is_collide) return std::nullopt;
+  return result.time_of_contact;
+}
+
 }  // namespace hvss::collision

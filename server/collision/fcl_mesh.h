@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -34,6 +35,17 @@ class FclMesh {
   // triangles FCL reports, sorted and unique (FCL may repeat them). FCL's depth/normal are
   // not even computed: the caller recomputes them exactly per triangle.
   std::vector<int> sphere_triangles(const Eigen::Vector3d& centre, double radius) const;
+
+  // FCL's continuous collision (fcl::continuousCollide, translation motion) of a sphere moving
+  // from `from` to `to` against this mesh held still: the time of contact in [0, 1] FCL reports,
+  // or nullopt if FCL sees none. Solver CCDC_NAIVE (64 samples, then FCL's refinement): FCL 0.7's
+  // conservative advancement, the solver meant for this, reports no contact at all for a sphere
+  // against a BVHModel<AABB> crossing a 2 mm membrane (tried: collision_test.cc). Naive finds the
+  // exact time but costs ~1.9 ms per call on a 1200-triangle membrane (one loaded run), ~500x the
+  // exact swept sphere of TriangleSurface::sweep and half the 4 ms server step, so the server
+  // detects tunnelling with the exact sweep; this is its cross-check against FCL in the tests.
+  std::optional<double> sphere_time_of_contact(const Eigen::Vector3d& from,
+                                               const Eigen::Vector3d& to, double radius) const;
 
  private:
   struct Impl;

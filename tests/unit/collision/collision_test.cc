@@ -606,6 +606,25 @@ TEST(CollisionWorld, ThinPartCrossedInOneStepIsOnlySeenBySweep) {
   EXPECT_GT(res.position.z(), 0.001);  // on the near side of the membrane
 }
 
+// FCL's own continuous collision on the same membrane (fcl_mesh.h: naive solver; conservative
+// advancement reports nothing for an AABB BVH): it sees the crossing too, at the time of contact
+// the exact sweep computes.
+TEST(CollisionWorld, FclContinuousCollisionSeesTheThinPartCrossing) {
+  const SurfaceMesh membrane =
+      box_surface(Vector3d(-0.05, -0.05, -0.001), Vector3d(0.05, 0.05, 0.001), 10);
+  const FclMesh fcl(membrane.points, membrane.triangles);
+  const double r = 0.001;
+  const Vector3d from(0.003, -0.002, 0.006);
+  const Vector3d to(0.004, 0.001, -0.006);
+  const auto toc = fcl.sphere_time_of_contact(from, to, r);
+  ASSERT_TRUE(toc.has_value());
+  EXPECT_NEAR(*toc, 1.0 / 3.0, 1e-3);
+  // A motion that stays above the membrane: no contact for FCL either.
+  EXPECT_FALSE(fcl.sphere_time_of_contact(from, from + Vector3d(0.01, 0, 0), r).has_value());
+  const CollisionWorld w = world_of(membrane, "membrane");
+  EXPECT_NEAR(*toc, *w.sweep(from, to, r), 1e-3);
+}
+
 // ---------------------------------------------------------------- world management
 
 TEST(CollisionWorld, ToolPairsSelectSurfaces) {
