@@ -87,6 +87,17 @@ class Validator {
     if (!(s.cg_tolerance() > 0 && s.cg_tolerance() < 1)) {
       fail("solver.cg_tolerance", "must be in (0, 1) (got " + str(s.cg_tolerance()) + ")");
     }
+    if (!s.has_coarse_nodes_per_aggregate()) s.set_coarse_nodes_per_aggregate(100);
+    if (s.coarse_nodes_per_aggregate() < 4) {
+      fail("solver.coarse_nodes_per_aggregate",
+           "must be >= 4 (got " + std::to_string(s.coarse_nodes_per_aggregate()) + ")");
+    }
+    if (!s.has_coarse_rotations()) s.set_coarse_rotations(true);
+    if (!s.has_coarse_refresh_steps()) s.set_coarse_refresh_steps(25);
+    if (s.coarse_refresh_steps() < 1) {
+      fail("solver.coarse_refresh_steps",
+           "must be >= 1 (got " + std::to_string(s.coarse_refresh_steps()) + ")");
+    }
   }
 
   [[noreturn]] void fail(const std::string& field, const std::string& why) const {

@@ -94,7 +94,13 @@ TissueScene build_tissue_scene(const v1::Scene& scene, const SceneMeshes& meshes
   solver.preconditioner = scene.solver().preconditioner() == v1::BLOCK_JACOBI
                               ? tissue::ImplicitSolverOptions::Preconditioner::block_jacobi
                               : tissue::ImplicitSolverOptions::Preconditioner::two_level;
-  if (scene.solver().has_cg_tolerance()) solver.cg_tolerance = scene.solver().cg_tolerance();
+  const v1::Solver& given = scene.solver();
+  if (given.has_cg_tolerance()) solver.cg_tolerance = given.cg_tolerance();
+  if (given.has_coarse_nodes_per_aggregate()) {
+    solver.coarse_nodes_per_aggregate = given.coarse_nodes_per_aggregate();
+  }
+  if (given.has_coarse_rotations()) solver.coarse_rotations = given.coarse_rotations();
+  if (given.has_coarse_refresh_steps()) solver.coarse_refresh_steps = given.coarse_refresh_steps();
   out.model.set_solver_options(solver);
 
   for (int i = 0; i < scene.objects_size(); ++i) {

@@ -126,6 +126,10 @@ TEST_F(SceneLoaderTest, OutOfRangeValues) {
   expect_error("timing {", "solver { cg_tolerance: 1 }\n      timing {",
                "solver.cg_tolerance: must be in (0, 1)");
   expect_error("timing {", "solver { cg_tolerance: -0.1 }\n      timing {", "solver.cg_tolerance");
+  expect_error("timing {", "solver { coarse_nodes_per_aggregate: 3 }\n      timing {",
+               "solver.coarse_nodes_per_aggregate: must be >= 4");
+  expect_error("timing {", "solver { coarse_refresh_steps: 0 }\n      timing {",
+               "solver.coarse_refresh_steps: must be >= 1");
 }
 
 TEST_F(SceneLoaderTest, InconsistentReferences) {
