@@ -1,6 +1,5 @@
 #include "server/loop/simulation.h"
 
-#include "server/deformation/contact_surface.h"
 #include "server/deformation/make_deformation.h"
 #include "server/response/make_force.h"
 
@@ -19,23 +18,7 @@ Simulation::Simulation(const v1::Scene& scene, scene::TissueScene tissue)
                      scene.backtracking().epsilon()},
       period_(1.0 / scene.timing().server_rate_hz()),
       substeps_(static_cast<int>(std::lround(period_ / scene.timing().tissue_dt_s()))),
-      previous_tool_(tissue_.tool.start) {
-  // The contact surface holds the touched tissue during the sub-steps (contact_surface.h), so the
-  // tool's load reaches the body and the deformable-model force equals the support's load. Not
-  // with the insert-spring force: its balance-anchored springs measure the tool against the rest
-  // positions of the touched triangles, which assumes the tissue under the tool stays near rest;
-  // once the load moves the tumour (it rides on its binding springs), the touched triangles'
-  // balance points are shallower and the normal force of the paper's pair fell to 0 half-way
-  // through the press_tumour stroke (docs/RESULTS.md). The pair keeps its placement-only contact
-  // surface until the insert-spring force is anchored on the deformed tissue.
-  if (auto* cs = dynamic_cast<deformation::ContactSurfaceDeformation*>(deformation_.get());
-      cs != nullptr && scene.methods().force() == v1::FORCE_INSERT_SPRING) {
-    deformation::ContactSurfaceOptions options = cs->options();
-    options.hold_stiffness = 0;
-    options.hold_band = 0;
-    cs->set_options(options);
-  }
-}
+      previous_tool_(tissue_.tool.start) {}
 
 StepResult Simulation::step(const Eigen::Vector3d& tool_target) {
   StepResult out;
