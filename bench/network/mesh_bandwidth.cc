@@ -85,9 +85,7 @@ int main(int argc, char** argv) {
 
   try {
     auto scene = hvss::scene::load_scene(scene_file);
-    if (!deformation.empty())
-      scene.mutable_methods()->set_deformation(hvss::scene::deformation_methods().at(deformation));
-    if (!force.empty()) scene.mutable_methods()->set_force(hvss::scene::force_methods().at(force));
+    hvss::scene::override_methods(scene, deformation, force);
     const auto meshes = hvss::scene::load_scene_meshes(scene);
     auto tissue = hvss::scene::build_tissue_scene(scene, meshes);
     const auto path = hvss::loop::press_tumour_path(tissue);

@@ -18,4 +18,11 @@ const std::map<std::string, v1::ForceMethod>& force_methods() {
   return names;
 }
 
+void override_methods(v1::Scene& scene, const std::string& deformation, const std::string& force) {
+  if (!deformation.empty()) {
+    scene.mutable_methods()->set_deformation(deformation_methods().at(deformation));
+  }
+  if (!force.empty()) scene.mutable_methods()->set_force(force_methods().at(force));
+}
+
 }  // namespace hvss::scene

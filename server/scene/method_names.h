@@ -12,4 +12,8 @@ namespace hvss::scene {
 const std::map<std::string, v1::DeformationMethod>& deformation_methods();
 const std::map<std::string, v1::ForceMethod>& force_methods();
 
+// A program's --deformation / --force choice over the scene's: an empty name keeps the scene's;
+// a name not in the tables throws std::out_of_range (command lines check membership first).
+void override_methods(v1::Scene& scene, const std::string& deformation, const std::string& force);
+
 }  // namespace hvss::scene

@@ -15,8 +15,8 @@ hvss_add_test(NAME client_test
   LABELS unit)
 add_dependencies(client_test hvss-client)
 
-# Separate executable: it replaces the global operator new to count allocations in the tick.
+# Separate executable: it links tests/support/counting_new.cc, which replaces the global operator new to count allocations in the tick.
 hvss_add_test(NAME client_alloc_test
-  SOURCES servo_alloc_test.cc
+  SOURCES servo_alloc_test.cc ${PROJECT_SOURCE_DIR}/tests/support/counting_new.cc
   LIBS hvss_client
   LABELS unit)

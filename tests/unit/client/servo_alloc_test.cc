@@ -1,27 +1,12 @@
-// The servo tick must not allocate (DESIGN.md). This executable replaces the global operator new
-// with a counting one (the only way to see every allocation, including the standard library's)
-// and runs ticks through both force paths, model fades, a fault and the trace ring.
+// The servo tick must not allocate (DESIGN.md). This executable links tests/support/counting_new.cc
+// (a counting global operator new) and runs ticks through both force paths, model fades, a fault
+// and the trace ring.
 #include "client/device/simulated_phantom.h"
 #include "client/servo/servo_loop.h"
 
+#include "tests/support/counting_new.h"
+
 #include <gtest/gtest.h>
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
-namespace {
-// Process-wide by necessity: operator new has no context to hang a counter on.
-std::atomic<long> allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -31,7 +16,7 @@ TEST(ServoTick, DoesNotAllocate) {
   hvss::concurrency::SpscRing<hvss::servo::TraceRow> ring(16);
   hvss::servo::TraceRow row;
 
-  const long before = allocations.load();
+  const long before = hvss::testing::allocation_count();
   for (int k = 0; k < 3000; ++k) {
     if (k % 2 == 0) {  // a 500 Hz "server": a new packet every other tick
       hvss::servo::Feedback fb;
@@ -47,7 +32,7 @@ TEST(ServoTick, DoesNotAllocate) {
     const auto& r = loop.tick(k * 1'000'000LL);
     if (!ring.try_push(r)) ring.try_pop(row);
   }
-  EXPECT_EQ(allocations.load() - before, 0);
+  EXPECT_EQ(hvss::testing::allocation_count() - before, 0);
   EXPECT_GT(loop.peak_device_force(), 0.5);
 }
 

@@ -5,8 +5,8 @@ hvss_add_test(NAME stability_test
   LIBS hvss_client
   LABELS stability)
 
-# Separate executable: it replaces the global operator new to count allocations.
+# Separate executable: it links tests/support/counting_new.cc, which replaces the global operator new to count allocations.
 hvss_add_test(NAME stability_alloc_test
-  SOURCES servo_guard_alloc_test.cc
+  SOURCES servo_guard_alloc_test.cc ${PROJECT_SOURCE_DIR}/tests/support/counting_new.cc
   LIBS hvss_client
   LABELS stability)
