@@ -9,6 +9,7 @@ packages=(
   libfcl-dev                                     # collision detection (FCL 0.7)
   cyclonedds-dev cyclonedds-tools libddsc0debian # DDS (idlc comes with the tools)
   libprotobuf-dev protobuf-compiler              # scene files and wire payloads
+  zlib1g-dev                                     # CRC-32 of the durable trace records
   libspdlog-dev libcli11-dev nlohmann-json3-dev  # logging, command lines, JSON output
   libgtest-dev libgmock-dev libbenchmark-dev     # tests and benchmarks
   clang-14 libclang-rt-14-dev                    # libFuzzer targets (tests/fuzz)

@@ -1,5 +1,5 @@
 # Protobuf schemas of the versioned package hvss.v1 (scene files now; wire messages with #4).
-add_library(hvss_proto hvss/v1/scene.proto hvss/v1/wire.proto)
+add_library(hvss_proto hvss/v1/scene.proto hvss/v1/wire.proto hvss/v1/trace.proto)
 target_link_libraries(hvss_proto PUBLIC protobuf::libprotobuf)
 target_include_directories(hvss_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 protobuf_generate(TARGET hvss_proto LANGUAGE cpp

@@ -8,7 +8,8 @@
 //                                     Feedback (with the local contact model) comes back, through
 //                                     client/network/client_network.h. With --device sim the hand
 //                                     follows the scene's press_tumour path (server/loop/
-//                                     press_path.h, the same path the server's offline run uses).
+//                                     press_path.h, the same path the server's offline run uses);
+//                                     --repeat plays it over and over (loop::closed_loop).
 //   --mesh, --mesh-out FILE           networked: also rebuild the server's meshes from its
 //                                     keyframes and deltas (client/network/mesh_receiver.h) and
 //                                     report the receiver's counts in the summary; --mesh-out
@@ -159,7 +160,7 @@ int main(int argc, char** argv) {
   std::string scene_file, mesh_out;
   hvss::client::ClientNetworkOptions net;
   double wait_server = 10.0, mesh_wait = 5.0;
-  bool mesh = false, no_guard = false;
+  bool mesh = false, no_guard = false, repeat = false;
   app.add_option("--device", device_name, "Device back-end")
       ->check(CLI::IsMember(hvss::device::device_names()))
       ->capture_default_str();
@@ -174,7 +175,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-map", no_map, "Send forces unscaled (skip the map step, Eq. 1)");
   app.add_flag("--virtual-clock", virtual_clock,
                "Step deterministically with no sleeping (as fast as the CPU goes)");
-  app.add_option("--trace", trace_file, "Write one CSV row per servo tick");
+  app.add_option("--trace", trace_file,
+                 "Write one row per servo tick: CSV for a *.csv name, else durable records "
+                 "(hvss-trace check / csv)");
   app.add_option("--summary-json", summary_file, "Write a JSON summary of the run");
   app.add_flag("--server", server, "Networked: talk to an hvss-server over DDS");
   app.add_option("--scene", scene_file,
@@ -193,6 +196,9 @@ int main(int argc, char** argv) {
                  "With --mesh-out: wait up to this long (s) for the server's final mesh step")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_flag("--repeat", repeat,
+               "Networked with --device sim: the press_tumour path over and over (back to the "
+               "start in 1 s after each pass; soak and fault tests)");
   app.add_flag("--no-guard", no_guard,
                "Networked: no feedback watchdog and passivity guard (issue #5; on by default "
                "with --server)");
@@ -206,6 +212,10 @@ int main(int argc, char** argv) {
   if (server && device_name == "sim" && scene_file.empty()) {
     spdlog::error(
         "--server --device sim needs --scene FILE (the hand follows its press_tumour path)");
+    return hvss::cli::kUsageError;
+  }
+  if (repeat && !(server && device_name == "sim")) {
+    spdlog::error("--repeat is for --server --device sim (it repeats the scene's path)");
     return hvss::cli::kUsageError;
   }
   if (server && local_model != "none") {
@@ -236,7 +246,13 @@ int main(int argc, char** argv) {
     if (server && !scene_file.empty()) {
       auto path = scene_path(scene_file);
       device_options.sim.initial_position = path.position(0);
-      device_options.target = [path = std::move(path)](double t) { return path.position(t); };
+      if (repeat) {
+        device_options.target = [loop = hvss::loop::closed_loop(path, 1.0)](double t) {
+          return hvss::loop::repeat_position(loop, t);
+        };
+      } else {
+        device_options.target = [path = std::move(path)](double t) { return path.position(t); };
+      }
     }
     auto device = hvss::device::make_device(device_name, device_options);
 
@@ -294,7 +310,11 @@ int main(int argc, char** argv) {
     run_options.trace = trace ? &trace->ring() : nullptr;
     run_options.stop = &stop;
     const auto s = hvss::servo::run(loop, run_options);
-    trace.reset();  // drain and close before reporting
+    if (trace) {  // drain, flush and close before reporting
+      trace->close();
+      if (!trace->error().empty()) spdlog::error("trace: {}", trace->error());
+      trace.reset();
+    }
     std::optional<hvss::client::ClientNetworkStats> ns;
     if (network) {
       network->stop();

@@ -1,5 +1,7 @@
 #include "client/device/replay_device.h"
 
+#include "common/trace/trace_reader.h"
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -29,6 +31,50 @@ std::vector<std::string_view> split(std::string_view line) {
   return out;
 }
 
+// The time and position columns by name: "t_s", "x_m", "y_m", "z_m" (the servo trace) or "t",
+// "x", "y", "z". `what` names the file (and line) in the error.
+template <typename Names>
+std::array<std::size_t, 4> find_columns(const Names& names, const std::string& what) {
+  constexpr std::array<std::array<std::string_view, 2>, 4> wanted{
+      {{"t_s", "t"}, {"x_m", "x"}, {"y_m", "y"}, {"z_m", "z"}}};
+  std::array<std::size_t, 4> col{};
+  for (std::size_t k = 0; k < 4; ++k) {
+    std::size_t i = 0;
+    for (; i < names.size(); ++i)
+      if (names[i] == wanted[k][0] || names[i] == wanted[k][1]) break;
+    if (i == names.size())
+      throw std::runtime_error(what + ": header has no column '" + std::string(wanted[k][0]) +
+                               "' or '" + std::string(wanted[k][1]) + "'");
+    col[k] = i;
+  }
+  return col;
+}
+
+// Appends one row, checking what the CSV rows are checked for.
+void add_row(ReplayTrace& trace, const std::array<double, 4>& v, const std::string& what) {
+  for (double x : v)
+    if (!std::isfinite(x)) throw std::runtime_error(what + ": expected finite numbers t, x, y, z");
+  if (!trace.time.empty() && !(v[0] > trace.time.back()))
+    throw std::runtime_error(what + ": time must increase strictly");
+  trace.time.push_back(v[0]);
+  trace.position.emplace_back(v[1], v[2], v[3]);
+}
+
+// A durable trace (common/trace): the rows before any damage -- a session killed mid-write
+// replays up to its last flush.
+ReplayTrace load_record_trace(const std::filesystem::path& file) {
+  const auto r = trace::read_trace(file);
+  const auto col = find_columns(r.schema().columns, file.string());
+  ReplayTrace trace;
+  for (std::size_t i = 0; i < r.rows(); ++i) {
+    const auto row = r.row(i);
+    add_row(trace, {row[col[0]], row[col[1]], row[col[2]], row[col[3]]},
+            file.string() + ": row " + std::to_string(i));
+  }
+  if (trace.time.empty()) throw std::runtime_error(file.string() + ": replay trace has no rows");
+  return trace;
+}
+
 bool parse_double(std::string_view s, double& out) {
   const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
   return r.ec == std::errc{} && r.ptr == s.data() + s.size();
@@ -37,6 +83,7 @@ bool parse_double(std::string_view s, double& out) {
 }  // namespace
 
 ReplayTrace load_replay_trace(const std::filesystem::path& file) {
+  if (trace::is_trace_file(file)) return load_record_trace(file);
   std::ifstream in(file);
   if (!in) throw std::runtime_error(file.string() + ": cannot open replay trace");
   ReplayTrace trace;
@@ -46,36 +93,20 @@ ReplayTrace load_replay_trace(const std::filesystem::path& file) {
   for (int number = 1; std::getline(in, line); ++number) {
     if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == line.npos) continue;
     const auto fields = split(line);
+    const std::string where = file.string() + ":" + std::to_string(number);
     double probe;
     if (first && !fields.empty() && !parse_double(fields[0], probe)) {
-      // Header: find the time and position columns by name.
-      const std::array<std::array<std::string_view, 2>, 4> names{
-          {{"t_s", "t"}, {"x_m", "x"}, {"y_m", "y"}, {"z_m", "z"}}};
-      for (std::size_t k = 0; k < 4; ++k) {
-        std::size_t i = 0;
-        for (; i < fields.size(); ++i)
-          if (fields[i] == names[k][0] || fields[i] == names[k][1]) break;
-        if (i == fields.size())
-          throw std::runtime_error(file.string() + ":" + std::to_string(number) +
-                                   ": header has no column '" + std::string(names[k][0]) +
-                                   "' or '" + std::string(names[k][1]) + "'");
-        col[k] = i;
-      }
+      col = find_columns(fields, where);  // a header line
       first = false;
       continue;
     }
     first = false;
     std::array<double, 4> v{};
     for (std::size_t k = 0; k < 4; ++k) {
-      if (col[k] >= fields.size() || !parse_double(fields[col[k]], v[k]) || !std::isfinite(v[k]))
-        throw std::runtime_error(file.string() + ":" + std::to_string(number) +
-                                 ": expected finite numbers t, x, y, z");
+      if (col[k] >= fields.size() || !parse_double(fields[col[k]], v[k]))
+        throw std::runtime_error(where + ": expected finite numbers t, x, y, z");
     }
-    if (!trace.time.empty() && !(v[0] > trace.time.back()))
-      throw std::runtime_error(file.string() + ":" + std::to_string(number) +
-                               ": time must increase strictly");
-    trace.time.push_back(v[0]);
-    trace.position.emplace_back(v[1], v[2], v[3]);
+    add_row(trace, v, where);
   }
   if (trace.time.empty()) throw std::runtime_error(file.string() + ": replay trace has no rows");
   return trace;

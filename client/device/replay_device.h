@@ -6,9 +6,13 @@
 // recorded at the servo rate is read back row by row, exactly. After the last row the position
 // holds and finished() is true.
 //
-// Trace CSV: a header line naming the columns is looked up for "t_s", "x_m", "y_m", "z_m" (the
-// servo trace, client/servo/trace_writer.h) or "t", "x", "y", "z"; without a header the first
-// four columns are t, x, y, z. Units s and m. '#' lines and blank lines are skipped.
+// Trace file, either format of client/servo/trace_writer.h:
+//  * durable records (common/trace, recognised by their magic): the columns named "t_s", "x_m",
+//    "y_m", "z_m" or "t", "x", "y", "z"; the rows before any damage are replayed (a session
+//    killed mid-write replays up to its last flush);
+//  * CSV: a header line naming the columns is looked up for the same names; without a header the
+//    first four columns are t, x, y, z. '#' lines and blank lines are skipped.
+// Units s and m.
 
 #include "client/device/haptic_device.h"
 

@@ -1,59 +1,92 @@
 #include "client/servo/trace_writer.h"
 
-#include <array>
-#include <charconv>
-#include <chrono>
-#include <ostream>
-#include <stdexcept>
+#include <exception>
 
 namespace hvss::servo {
 
-namespace {
-
-// Shortest text that reads back as the same double (the replay device reads positions back).
-void put(std::ostream& out, double v) {
-  std::array<char, 32> buf{};
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  out.write(buf.data(), r.ptr - buf.data());
+const std::vector<std::string>& trace_columns() {
+  static const std::vector<std::string> columns{"t_s",
+                                                "x_m",
+                                                "y_m",
+                                                "z_m",
+                                                "command_seq",
+                                                "feedback_seq",
+                                                "feedback_age_ms",
+                                                "response_x_n",
+                                                "response_y_n",
+                                                "response_z_n",
+                                                "mapped_x_n",
+                                                "mapped_y_n",
+                                                "mapped_z_n",
+                                                "device_x_n",
+                                                "device_y_n",
+                                                "device_z_n",
+                                                "model_age_ms",
+                                                "watchdog_scale",
+                                                "energy_j",
+                                                "damping_ns_m"};
+  return columns;
 }
 
-}  // namespace
-
-void write_trace_row(std::ostream& out, const TraceRow& r) {
-  put(out, r.time);
-  for (double p : r.position) out << ',', put(out, p);
-  out << ',' << r.command_seq << ',' << r.feedback_seq << ',';
-  put(out, r.feedback_age_ms);
-  for (const auto* v : {&r.response, &r.mapped, &r.device})
-    for (double f : *v) out << ',', put(out, f);
-  for (double x : {r.model_age_ms, r.watchdog_scale, r.energy_j, r.damping_ns_m})
-    out << ',', put(out, x);
-  out << '\n';
+std::array<double, kTraceColumns> trace_values(const TraceRow& r) {
+  return {r.time,
+          r.position[0],
+          r.position[1],
+          r.position[2],
+          static_cast<double>(r.command_seq),
+          static_cast<double>(r.feedback_seq),
+          r.feedback_age_ms,
+          r.response[0],
+          r.response[1],
+          r.response[2],
+          r.mapped[0],
+          r.mapped[1],
+          r.mapped[2],
+          r.device[0],
+          r.device[1],
+          r.device[2],
+          r.model_age_ms,
+          r.watchdog_scale,
+          r.energy_j,
+          r.damping_ns_m};
 }
 
 TraceWriter::TraceWriter(const std::filesystem::path& file, std::size_t capacity)
-    : out_(file), ring_(capacity) {
-  if (!out_) throw std::runtime_error(file.string() + ": cannot write trace");
-  out_ << kTraceHeader << '\n';
+    : out_(file, {"client_servo", trace_columns(), "hvss-client"}), ring_(capacity) {
   thread_ = std::jthread([this](std::stop_token stop) {
-    while (!stop.stop_requested()) {
-      drain();
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    try {
+      auto next_flush = std::chrono::steady_clock::now() + kFlushPeriod;
+      while (!stop.stop_requested()) {
+        drain();
+        if (std::chrono::steady_clock::now() >= next_flush) {
+          out_.flush();
+          next_flush += kFlushPeriod;
+        }
+        std::this_thread::sleep_for(kDrainPeriod);
+      }
+      drain();  // rows pushed before the stop request
+      out_.flush();
+    } catch (const std::exception& e) {
+      // A full disk or a vanished file: stop writing; the servo loop goes on (its pushes are
+      // then counted as dropped once the ring is full), and the owner reports error().
+      error_ = e.what();
     }
-    drain();  // rows pushed before the stop request
   });
 }
 
-TraceWriter::~TraceWriter() {
+TraceWriter::~TraceWriter() { close(); }
+
+void TraceWriter::close() {
+  if (!thread_.joinable()) return;
   thread_.request_stop();
   thread_.join();
-  out_.flush();
 }
 
 void TraceWriter::drain() {
   TraceRow row;
   while (ring_.try_pop(row)) {
-    write_trace_row(out_, row);
+    const auto values = trace_values(row);
+    out_.append(values);
     ++written_;
   }
 }

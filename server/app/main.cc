@@ -24,6 +24,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 
 namespace {
 
@@ -133,7 +134,9 @@ int main(int argc, char** argv) {
   app.add_option("--trajectory", trajectory,
                  "Built-in path name (press_tumour) or a CSV file t,x,y,z (s, m)")
       ->capture_default_str();
-  app.add_option("--trace", trace_file, "Write one CSV row per server step");
+  app.add_option("--trace", trace_file,
+                 "Offline: write one row per server step: CSV for a *.csv name, else durable "
+                 "records (hvss-trace check / csv)");
   app.add_option("--summary-json", summary_file, "Write a JSON summary of the run");
   app.add_option("--deformation", deformation, "Override the scene's deformation method")
       ->check(CLI::IsMember(hvss::scene::deformation_methods()));
@@ -173,13 +176,11 @@ int main(int argc, char** argv) {
     hvss::loop::Simulation sim(scene, std::move(tissue));
     spdlog::info("offline run: {} s at {} Hz, deformation {}, force {}", path.duration(),
                  scene.timing().server_rate_hz(), sim.deformation_name(), sim.force_name());
-    std::ofstream trace;
-    if (!trace_file.empty()) {
-      trace.open(trace_file);
-      if (!trace) throw std::runtime_error(trace_file + ": cannot write trace");
-    }
+    std::optional<hvss::trace::TraceOutput> trace;
+    if (!trace_file.empty()) trace.emplace(trace_file, hvss::loop::offline_trace_schema());
     const auto s = hvss::loop::run_offline(
-        sim, path, trace_file.empty() ? hvss::loop::StepObserver{} : hvss::loop::csv_trace(trace));
+        sim, path, trace ? hvss::loop::trace_steps(*trace) : hvss::loop::StepObserver{});
+    if (trace) trace->flush();
     spdlog::info(
         "{} steps, {:.0f} sim ms in {:.0f} CPU ms (x{:.2f} real time), step median {:.0f} us "
         "p99 {:.0f} us, peak force {:.3f} N, max penetration {:.2f} mm",

@@ -4,6 +4,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <chrono>
 #include <ctime>
 #include <vector>
@@ -19,13 +20,32 @@ double thread_cpu_seconds() {
 
 }  // namespace
 
-StepObserver csv_trace(std::ostream& out) {
-  out << "time_s,tool_x_m,tool_y_m,tool_z_m,contact,force_x_n,force_y_n,force_z_n,"
-         "penetration_m,step_us,cg_iterations\n";
-  return [&out](const StepResult& r, double us) {
-    out << r.time << ',' << r.tool.x() << ',' << r.tool.y() << ',' << r.tool.z() << ','
-        << (r.contact ? 1 : 0) << ',' << r.force.x() << ',' << r.force.y() << ',' << r.force.z()
-        << ',' << r.penetration << ',' << us << ',' << r.cg_iterations << '\n';
+trace::TraceSchema offline_trace_schema() {
+  return {"server_offline",
+          {"time_s", "tool_x_m", "tool_y_m", "tool_z_m", "contact", "force_x_n", "force_y_n",
+           "force_z_n", "penetration_m", "step_us", "cg_iterations"},
+          "hvss-server"};
+}
+
+StepObserver trace_steps(trace::TraceOutput& out) {
+  constexpr double kFlushPeriod = 0.1;  // s of simulated time
+  return [&out, next_flush = kFlushPeriod](const StepResult& r, double us) mutable {
+    const std::array<double, 11> row{r.time,
+                                     r.tool.x(),
+                                     r.tool.y(),
+                                     r.tool.z(),
+                                     r.contact ? 1.0 : 0.0,
+                                     r.force.x(),
+                                     r.force.y(),
+                                     r.force.z(),
+                                     r.penetration,
+                                     us,
+                                     static_cast<double>(r.cg_iterations)};
+    out.append(row);
+    if (r.time >= next_flush) {
+      out.flush();
+      next_flush += kFlushPeriod;
+    }
   };
 }
 

@@ -2,11 +2,11 @@
 // Runs a simulation against a scripted tool path with no network, as fast as it can, and measures
 // what matters: CPU time of this thread per simulated millisecond and per-step time.
 
+#include "common/trace/trace_output.h"
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
 
 #include <functional>
-#include <ostream>
 
 namespace hvss::loop {
 
@@ -29,8 +29,12 @@ using StepObserver = std::function<void(const StepResult&, double step_us)>;
 OfflineSummary run_offline(Simulation& sim, const Trajectory& path,
                            const StepObserver& observe = {});
 
-// An observer that writes one CSV row per step to `out` (writes the header now):
-// time_s, tool_x/y/z_m, contact, force_x/y/z_n, penetration_m, step_us, cg_iterations.
-StepObserver csv_trace(std::ostream& out);
+// The offline trace's columns: time_s, tool_x/y/z_m, contact, force_x/y/z_n, penetration_m,
+// step_us, cg_iterations.
+trace::TraceSchema offline_trace_schema();
+// An observer that appends one row per step to `out` (opened with offline_trace_schema(); CSV or
+// durable records by its file name, common/trace/trace_output.h) and flushes it every 100 ms of
+// simulated time, so a killed run keeps its trace up to the last flush.
+StepObserver trace_steps(trace::TraceOutput& out);
 
 }  // namespace hvss::loop

@@ -72,6 +72,21 @@ Trajectory press_tumour(const Eigen::Vector3d& start, const Eigen::Vector3d& top
                      {5.0, lifted}});
 }
 
+Trajectory closed_loop(const Trajectory& path, double return_s) {
+  if (!std::isfinite(return_s) || return_s <= 0)
+    throw std::invalid_argument("closed_loop: the return time must be finite and > 0");
+  auto points = path.waypoints();
+  points.push_back({path.duration() + return_s, points.front().position});
+  return Trajectory(std::move(points));
+}
+
+Eigen::Vector3d repeat_position(const Trajectory& loop, double t) {
+  const double start = loop.waypoints().front().time;
+  const double period = loop.duration() - start;
+  if (!(period > 0) || t <= start) return loop.position(t);
+  return loop.position(start + std::fmod(t - start, period));
+}
+
 Trajectory load_trajectory(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw std::runtime_error(file.string() + ": cannot open trajectory file");

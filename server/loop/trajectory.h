@@ -35,6 +35,14 @@ inline constexpr double kStrokeLength = 0.006;
 Trajectory press_tumour(const Eigen::Vector3d& start, const Eigen::Vector3d& top,
                         double tool_radius);
 
+// The path made into a loop for repeated runs (soak tests, fault tests that need a second press):
+// after its last waypoint the tool goes back to the first one in `return_s` (minimum jerk, like
+// every segment, so velocity stays continuous), and repeat_position() plays it over and over.
+// Throws std::invalid_argument for a return time that is not finite and > 0.
+Trajectory closed_loop(const Trajectory& path, double return_s);
+// position(t mod duration) of a closed loop, t >= 0.
+Eigen::Vector3d repeat_position(const Trajectory& loop, double t);
+
 // A path file: CSV "t,x,y,z" in s and m, header line optional, '#' comments. Throws
 // std::runtime_error naming the file, line and what is wrong.
 Trajectory load_trajectory(const std::filesystem::path& file);

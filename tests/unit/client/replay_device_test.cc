@@ -23,8 +23,13 @@ fs::path temp_file(const std::string& name) {
 
 Eigen::Vector3d wiggle(double t) { return {0.02 * std::sin(3 * t), -0.01 * t, 0.005 * t * t}; }
 
-TEST(ReplayDevice, ReadsBackATraceTheServoLoopWrote) {
-  const auto file = temp_file("trace.csv");
+// Both trace formats (trace_writer.h): CSV for *.csv, durable records for any other name.
+class ReplayDeviceFormats : public testing::TestWithParam<const char*> {};
+INSTANTIATE_TEST_SUITE_P(Trace, ReplayDeviceFormats,
+                         testing::Values("trace.csv", "trace.hvsstrace"));
+
+TEST_P(ReplayDeviceFormats, ReadsBackATraceTheServoLoopWrote) {
+  const auto file = temp_file(GetParam());
   std::vector<Eigen::Vector3d> seen;
   {
     hvss::device::SimulatedPhantom sim({}, wiggle);

@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -47,6 +48,27 @@ TEST(Trajectory, PressTumourTouchesPressesStrokesAndWithdraws) {
   for (double s = 0; s <= t.duration(); s += 0.001) lowest = std::min(lowest, t.position(s).z());
   EXPECT_NEAR(lowest, top.z() + r - 0.005, 1e-9);  // pressed 5 mm past first touch
   EXPECT_NEAR(t.position(t.duration()).z(), start.z(), 1e-12);
+}
+
+// The soak run's repeated path: back to the start after the end, then the same motion again, with
+// no jump at the seam (position and velocity continuous).
+TEST(Trajectory, ClosedLoopRepeatsWithoutAJump) {
+  const Trajectory path({{0, {0, 0, 0}}, {1, {0.01, 0, 0}}, {2, {0.01, 0.02, 0}}});
+  const auto loop = hvss::loop::closed_loop(path, 0.5);
+  EXPECT_DOUBLE_EQ(loop.duration(), 2.5);
+  for (double t : {0.0, 0.3, 1.0, 1.7, 2.2}) {
+    EXPECT_TRUE(hvss::loop::repeat_position(loop, t + 2.5).isApprox(loop.position(t), 1e-12)) << t;
+    EXPECT_TRUE(hvss::loop::repeat_position(loop, t + 25.0).isApprox(loop.position(t), 1e-9)) << t;
+  }
+  const double h = 1e-6;
+  for (double seam : {2.5, 5.0}) {
+    const Eigen::Vector3d before = hvss::loop::repeat_position(loop, seam - h);
+    const Eigen::Vector3d after = hvss::loop::repeat_position(loop, seam + h);
+    EXPECT_LT((after - before).norm(), 1e-9) << seam;  // rest to rest: no step, no velocity jump
+    EXPECT_LT(hvss::loop::repeat_position(loop, seam).norm(), 1e-12) << seam;
+  }
+  EXPECT_THROW(hvss::loop::closed_loop(path, 0), std::invalid_argument);
+  EXPECT_THROW(hvss::loop::closed_loop(path, std::nan("")), std::invalid_argument);
 }
 
 class TrajectoryFile : public testing::Test {
