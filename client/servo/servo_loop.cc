@@ -113,8 +113,20 @@ const TraceRow& ServoLoop::tick(std::int64_t now_ns) noexcept {
   // Watchdog: scale only, never extrapolate (feedback_watchdog.h).
   const double scale = config_.watchdog_enabled ? watchdog_.update(now_ns) : 1.0;
   Eigen::Vector3d guarded = scale * (mapped_local + smoothed);
-  // Passivity guard on the device port (passivity_controller.h), before the safety stage.
-  if (config_.passivity_enabled) guarded = passivity_.apply(guarded, state.velocity);
+  // Passivity guard on the device port (passivity_controller.h), before the safety stage. Once
+  // the watchdog has faded the force out completely, no world is rendered: the port is open (no
+  // force, no energy exchanged), and the observer's books are closed. Running the controller on
+  // would turn an energy deficit of the lost session into damping in free space -- a drag of up
+  // to 80 N s/m with no server behind it (found by the server kill fault test's question,
+  // tests/unit/stability/servo_guard_test.cc) -- and would carry it into the next server's first
+  // contact; the next server starts a new contact with fresh books.
+  const bool port_open = config_.watchdog_enabled && scale == 0.0;
+  if (config_.passivity_enabled) {
+    if (port_open)
+      passivity_.reset();
+    else
+      guarded = passivity_.apply(guarded, state.velocity);
+  }
 
   Eigen::Vector3d force;
   if (state.fault) {
@@ -125,7 +137,7 @@ const TraceRow& ServoLoop::tick(std::int64_t now_ns) noexcept {
   } else {
     force = safety_.apply(guarded);
   }
-  if (config_.passivity_enabled) passivity_.written(force);  // what the device really holds
+  if (config_.passivity_enabled && !port_open) passivity_.written(force);  // what it holds
   device_.write(force);
 
   peak_force_ = std::max(peak_force_, force.norm());

@@ -26,6 +26,8 @@
 // seen by the tick (within one tick of its receive stamp, and on the tick's own clock whatever
 // clock the network thread stamped with). The passivity controller gets the device velocity and
 // the device's max force, and is told the force safety actually let through (its rate limit).
+// While the watchdog's scale is exactly 0 (server lost) the passivity controller is not run and
+// its energy is reset: the device gets exactly zero force, and a reconnect starts fresh books.
 //
 // The commonForce estimate is fed with the unmapped response magnitude every tick (time in
 // contact), and the map follows it when adaptive_common_force is on.

@@ -72,6 +72,10 @@ bool RawWriter::wait_for_readers(std::size_t n, std::chrono::milliseconds timeou
   return poll_until([&] { return matched_readers() >= n; }, timeout);
 }
 
+bool RawWriter::wait_for_acks(std::chrono::milliseconds timeout) const {
+  return dds_wait_for_acks(impl_->writer.get(), DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+}
+
 struct RawReader::Impl {
   std::shared_ptr<Participant::Impl> participant;
   Kind kind;

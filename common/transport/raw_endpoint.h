@@ -42,6 +42,10 @@ class RawWriter {
   std::size_t matched_readers() const;
   // Polls until at least n readers are matched; false on timeout.
   bool wait_for_readers(std::size_t n, std::chrono::milliseconds timeout) const;
+  // Reliable kinds: waits until every matched reader has acknowledged every sample written so far
+  // (DDS retransmits what was lost meanwhile); false on timeout. A process about to exit calls it
+  // so its last samples are not lost with it.
+  bool wait_for_acks(std::chrono::milliseconds timeout) const;
 
   struct Impl;
 

@@ -37,6 +37,9 @@ class Writer {
   bool wait_for_readers(std::size_t n, std::chrono::milliseconds timeout) const {
     return raw_.wait_for_readers(n, timeout);
   }
+  bool wait_for_acks(std::chrono::milliseconds timeout) const {
+    return raw_.wait_for_acks(timeout);
+  }
 
  private:
   RawWriter raw_;

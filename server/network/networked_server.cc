@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <ctime>
 #include <thread>
@@ -27,6 +28,8 @@ using transport::monotonic_ns;
 constexpr uint32_t kSeat = 0;  // one seat for now; seats are instance keys on the same topics
 // Step-time samples kept for the summary when the run has no planned duration (1 h at 500 Hz).
 constexpr std::size_t kMaxUnplannedSamples = 1'800'000;
+// How long a stopping server waits for its readers to acknowledge the final mesh and status.
+constexpr std::chrono::milliseconds kFinalAckTimeout{2000};
 
 timespec to_timespec(int64_t ns) {
   return {static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
@@ -130,6 +133,12 @@ class Server {
     // receiver to the final step, then say which step that is.
     publish_final_meshes(live_.steps.load());
     write_status(v1::SESSION_STOPPING, false);
+    // Their readers must have them before this process (and its DDS history) is gone: DDS
+    // retransmits what was lost meanwhile. Bounded, so a reader that died does not hold us up.
+    if (!keyframe_writer_.wait_for_acks(kFinalAckTimeout) ||
+        !status_writer_.wait_for_acks(kFinalAckTimeout))
+      spdlog::warn("not every reader acknowledged the final mesh and status within {} ms",
+                   kFinalAckTimeout.count());
 
     NetworkedServerSummary s = summary_;
     s.stopped_by_signal = by_signal;
@@ -342,13 +351,17 @@ class Server {
     }
   }
 
-  // Main thread after the simulation thread ended: a last delta to `step` for every object not
-  // there yet, and the exact final positions for the summary.
+  // Main thread after the simulation thread ended: a last KEYFRAME at `step` for every object,
+  // and the exact final positions for the summary. A keyframe, not a delta: a receiver that lost
+  // a delta the 16-deep reliable history could no longer repair (heavy loss, issue #8's lossy
+  // fault test) is out of sync until the next keyframe, and after the last step there is no next
+  // one; the keyframe resynchronises every receiver to the final state, late joiners included
+  // (transient-local).
   void publish_final_meshes(uint64_t step) {
     v1::MeshDelta delta;
     for (auto& m : meshes_) {
       flatten(sim_.tissue(), m.body, m.positions);
-      if (step > m.last_step) publish_mesh(m, step, false, delta);
+      publish_mesh(m, step, true, delta);
       summary_.final_meshes.push_back(
           {m.id, std::string(sim_.tissue().model.body_name(m.body)), m.last_step, m.positions});
     }

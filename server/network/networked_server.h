@@ -3,9 +3,10 @@
 // ToolCommands over DDS, publishing Feedback every step, SessionStatus every second and the
 // deformable objects' meshes (a keyframe per object at start and every keyframe_interval_s, so a
 // late joiner or a receiver that lost a delta resynchronises; deltas at mesh_rate_hz between).
-// When the run ends, a last delta brings every object to the final step, and SessionStatus
-// SESSION_STOPPING carries that step: a receiver that has reached it holds the server's final mesh
-// within the codec's bound (summary.final_meshes, mesh_error_bound_m).
+// When the run ends, a last keyframe brings every object to the final step (in sync or not), and
+// SessionStatus SESSION_STOPPING carries that step: a receiver that has reached it holds the
+// server's final mesh within the codec's bound (summary.final_meshes, mesh_error_bound_m). The
+// server waits (bounded) for its readers to acknowledge both before it exits.
 //
 // Threads and hand-over (DESIGN.md, Data flow):
 //  * Cyclone's listener thread decodes ToolCommands into the Reader's latest-value slot; it does

@@ -2,5 +2,5 @@ hvss_add_test(NAME server_cli_test SOURCES server_cli_test.cc
   LIBS nlohmann_json::nlohmann_json GTest::gmock LABELS integration)
 add_dependencies(server_cli_test hvss-server)
 hvss_add_test(NAME network_loop_test SOURCES network_loop_test.cc
-  LIBS nlohmann_json::nlohmann_json TIMEOUT 60 LABELS integration)
+  LIBS hvss_test_child nlohmann_json::nlohmann_json TIMEOUT 60 LABELS integration)
 add_dependencies(network_loop_test hvss-server hvss-client)

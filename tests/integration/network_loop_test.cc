@@ -6,13 +6,14 @@
 // DDS safety: CYCLONEDDS_URI is removed from the children's environment, so they use the
 // programs' embedded loopback-only configuration (common/transport/dds_config.h).
 
+#include "tests/support/child_process.h"
+#include "tests/support/json_file.h"
+#include "tests/support/mesh_compare.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,13 +22,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <optional>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
-
-extern char** environ;
 
 namespace {
 
@@ -36,69 +33,9 @@ using namespace std::chrono_literals;
 
 const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";
 
-// A child process with stdout and stderr in `log`; killed (SIGKILL) if still running at the end.
-class Child {
- public:
-  Child(const std::string& program, const std::vector<std::string>& args, const fs::path& log)
-      : log_(log) {
-    std::vector<std::string> argv_s{std::string(HVSS_BIN_DIR) + "/" + program};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : argv_s) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) pid_ = -1;
-  }
-  ~Child() {
-    if (pid_ > 0 && !status_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
+using Child = hvss::testing::ChildProcess;
 
-  bool started() const { return pid_ > 0; }
-  void signal(int sig) const { kill(pid_, sig); }
-
-  // Exit code within `timeout`, or nullopt (still running, or killed by a signal: -signal).
-  std::optional<int> wait(std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (!status_) {
-      int st = 0;
-      if (waitpid(pid_, &st, WNOHANG) == pid_) {
-        status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
-        break;
-      }
-      if (std::chrono::steady_clock::now() > end) return std::nullopt;
-      std::this_thread::sleep_for(10ms);
-    }
-    return status_;
-  }
-
-  std::string log() const {
-    std::ifstream in(log_);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-
- private:
-  fs::path log_;
-  pid_t pid_ = -1;
-  std::optional<int> status_;
-};
-
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) return nullptr;
-  return nlohmann::json::parse(in, nullptr, false);
-}
+using hvss::testing::read_json;
 
 class NetworkLoop : public testing::Test {
  protected:
@@ -281,31 +218,12 @@ TEST_F(NetworkLoop, ClientMeshMatchesServerFinalMeshWithinTheBound) {
 
   const auto& m = c["mesh"];
   ASSERT_TRUE(m.is_object()) << c.dump();
-  EXPECT_TRUE(cm["at_final_step"].get<bool>()) << c.dump();
-  EXPECT_EQ(cm["server_step"], sm["step"]);
   EXPECT_GT(m["deltas_applied"].get<double>(), 10) << m.dump();
   EXPECT_EQ(m["transport_dropped"]["MeshDelta"].get<int>(), 0) << m.dump();
   EXPECT_EQ(m["transport_dropped"]["MeshKeyframe"].get<int>(), 0) << m.dump();
   EXPECT_EQ(m["deltas_rejected"]["malformed"].get<int>(), 0) << m.dump();
 
-  const double bound = sm["error_bound_m"].get<double>();
-  EXPECT_GT(bound, 0);
-  const auto& so = sm["objects"];
-  const auto& co = cm["objects"];
-  ASSERT_EQ(so.size(), co.size());
-  ASSERT_GE(so.size(), 2u);  // kidney and tumour
-  for (std::size_t i = 0; i < so.size(); ++i) {
-    ASSERT_EQ(so[i]["name"], co[i]["name"]);
-    EXPECT_EQ(so[i]["step"], co[i]["step"]) << so[i]["name"];
-    EXPECT_TRUE(co[i]["in_sync"].get<bool>()) << so[i]["name"];
-    const auto sp = so[i]["positions"].get<std::vector<double>>();
-    const auto cp = co[i]["positions"].get<std::vector<double>>();
-    ASSERT_EQ(sp.size(), cp.size());
-    double worst = 0;
-    for (std::size_t k = 0; k < sp.size(); ++k) worst = std::max(worst, std::abs(sp[k] - cp[k]));
-    // The bound plus JSON's decimal round trip of doubles (exact to ~1e-17 m here).
-    EXPECT_LE(worst, bound + 1e-12) << so[i]["name"];
-  }
+  hvss::testing::expect_meshes_match(sm, cm);
 }
 
 }  // namespace

@@ -86,6 +86,45 @@ TEST(ServoGuard, ForceRampsInHoldsAndFadesOutWhenTheServerGoesSilent) {
   EXPECT_EQ(loop.watchdog().timeouts(), 1u);
 }
 
+// Found by the server kill test's question (tests/faults): once the watchdog has faded out, the
+// device force is exactly zero even when the passivity observer still holds an energy deficit
+// from the lost session -- the controller must not turn that deficit into damping in free space
+// (a drag with no world behind it), nor carry it into the next server's first contact.
+TEST(ServoGuard, NoDampingAfterTheFadeAndFreshBooksOnReconnect) {
+  // The device starts 2 mm inside the floor (nothing booked: it did not move in) and rises by
+  // 1 mm while the wall pushes it out: the port gives back energy it never got, E < 0, faster
+  // than the capped damping (80 N s/m at 2 cm/s: 0.03 W against 0.06 .. 0.045 W) can dissipate,
+  // and the device stops there, so the deficit stays. The server goes silent; once the force
+  // has faded out the device moves sideways (where the lost server's wall was).
+  hvss::device::ReplayTrace trace;
+  trace.time = {0.0, 0.2, 0.25, 0.4, 1.2};
+  trace.position = {Eigen::Vector3d(0, kFloorY - 0.002, 0), Eigen::Vector3d(0, kFloorY - 0.002, 0),
+                    Eigen::Vector3d(0, kFloorY - 0.001, 0), Eigen::Vector3d(0, kFloorY - 0.001, 0),
+                    Eigen::Vector3d(0.04, kFloorY - 0.001, 0)};
+  hvss::device::ReplayDevice device(trace, 1e-3);
+  ServoLoop loop(device, guarded());
+  double energy_at_silence = 0;
+  for (int k = 0; k < 1100; ++k) {
+    const std::int64_t now = k * kMs;
+    if (k < 300 && k % 2 == 0) loop.feedback_input().publish(floor_feedback(k + 1, now));
+    const auto& row = loop.tick(now);
+    if (k == 300) energy_at_silence = loop.passivity().energy();
+    // Last packet at 298 ms: faded out by 298 + 12 + 75 ms, before the sideways motion.
+    if (k >= 390) {
+      EXPECT_EQ(row.watchdog_scale, 0.0) << k;
+      EXPECT_EQ(row.device[0], 0.0) << k;
+      EXPECT_EQ(row.device[1], 0.0) << k;
+      EXPECT_EQ(row.damping_ns_m, 0.0) << k;
+    }
+  }
+  EXPECT_LT(energy_at_silence, 0) << "the scenario did not leave a deficit: it tests nothing";
+  // A new server: the books start from zero with the new contact.
+  EXPECT_EQ(loop.passivity().energy(), 0.0);
+  loop.feedback_input().publish(floor_feedback(5000, 1100 * kMs));
+  loop.tick(1100 * kMs);
+  EXPECT_GT(loop.watchdog().scale(), 0.0);
+}
+
 TEST(ServoGuard, StiffWallWithTheGuardOnSettlesAtTheSameEquilibrium) {
   // The #4 wall test with both guards on: the wall is passive, the guard must not soften it.
   auto path = [](double t) {
