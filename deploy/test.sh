@@ -1,13 +1,37 @@
 #!/usr/bin/env bash
-# Sets up a fresh Debian 12 machine, builds hvss (Release preset) and runs the whole test suite.
+# Sets up a fresh Debian 12 machine, builds hvss and runs the test suite in four stages
+# (docs/RELIABILITY.md has each stage's measured time on a 2-core machine):
+#   release  the whole suite, Release build (preset default)
+#   asan     the whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (preset asan)
+#   tsan     the threaded tests under ThreadSanitizer (preset tsan: labels threads, integration,
+#            faults; the rest is single-threaded and gains nothing from TSan)
+#   fuzz     the libFuzzer targets (clang, preset fuzz), each for HVSS_FUZZ_SECONDS (60 s)
+# HVSS_TEST_STAGES selects stages (default "release asan tsan fuzz").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./deploy/setup.sh
-cmake --preset default
-cmake --build --preset default
-ctest --preset default
-# Fuzzing (tests/fuzz, docs/RELIABILITY.md): clang + libFuzzer build of the fuzz targets only, then
-# a bounded run of each (HVSS_FUZZ_SECONDS, 60 s by default).
-cmake --preset fuzz
-cmake --build --preset fuzz
-ctest --preset fuzz
+
+stages=${HVSS_TEST_STAGES:-release asan tsan fuzz}
+timings=()
+stage() {  # stage NAME PRESET: configure, build and test one preset, timing build and test
+  local name=$1 preset=$2 t0 t1 t2
+  echo "== stage $name (preset $preset)"
+  t0=$SECONDS
+  cmake --preset "$preset"
+  cmake --build --preset "$preset"
+  t1=$SECONDS
+  ctest --preset "$preset"
+  t2=$SECONDS
+  timings+=("$name: build $((t1 - t0)) s, test $((t2 - t1)) s")
+}
+for s in $stages; do
+  case $s in
+    release) stage release default ;;
+    asan) stage asan asan ;;
+    tsan) stage tsan tsan ;;
+    fuzz) stage fuzz fuzz ;;
+    *) echo "test.sh: unknown stage '$s' (release asan tsan fuzz)" >&2; exit 2 ;;
+  esac
+done
+echo "== stage times (load average now: $(cut -d' ' -f1-3 /proc/loadavg))"
+printf '   %s\n' "${timings[@]}"
