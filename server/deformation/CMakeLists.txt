@@ -1,4 +1,5 @@
-add_library(hvss_deformation penalty_contact.cc penalty_deformation.cc make_deformation.cc)
+add_library(hvss_deformation penalty_contact.cc penalty_deformation.cc make_deformation.cc
+    contact_loads.cc)
     target_include_directories(hvss_deformation PUBLIC ${PROJECT_SOURCE_DIR})
         target_link_libraries(hvss_deformation PUBLIC hvss_tissue hvss_collision hvss_scene)
 target_sources(hvss_deformation PRIVATE inserted_springs.cc insert_spring_deformation.cc)

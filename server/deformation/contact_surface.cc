@@ -143,7 +143,8 @@ ContactResolution resolve_onto_tool(const ContactFrame& frame, tissue::MassPoint
   return out;
 }
 
-void ContactSurfaceDeformation::apply(const ContactFrame& frame, tissue::MassPointModel& model) {
+void ContactSurfaceDeformation::apply(const ContactFrame& frame, tissue::MassPointModel& model,
+                                      ContactLoads& loads) {
   if (options_.hold_stiffness > 0) {
     // The hold resolves shallow penetrations inside the implicit solve; only points deeper than
     // place_depth (a tool jump) are placed first, so the spring never starts far from its anchor.
@@ -153,27 +154,23 @@ void ContactSurfaceDeformation::apply(const ContactFrame& frame, tissue::MassPoi
   } else {
     last_ = resolve_onto_tool(frame, model, options_);
   }
-  hold(frame, model);
+  hold(frame, model, loads);
 }
 
-void ContactSurfaceDeformation::hold(const ContactFrame& frame, tissue::MassPointModel& model) {
+void ContactSurfaceDeformation::hold(const ContactFrame& frame, tissue::MassPointModel& model,
+                                     ContactLoads& loads) {
   const int count = model.node_count();
-  if (static_cast<int>(slot_.size()) != count) {
-    // First step (or a new model): no loads but ours from here on.
-    model.clear_external_forces();
+  if (static_cast<int>(slot_.size()) != count) {  // first step (or a new model)
     held_.clear();
     slot_.assign(count, -1);
   }
-  // Let go of the previous step's holds; the ones that stay are set again below (an unchanged
-  // load does not wake a sleeping model, so only really released nodes are touched now).
-  // Unilateral (active set): a node whose hold pulled it towards the tool at the end of the last
-  // sub-steps (its load f - K (x - x0) along n negative: the tissue was leaving) is released.
-  std::vector<int> previous;
-  previous.reserve(held_.size());
+  // Let go of the previous step's holds; the ones that stay are added again below (the server
+  // step removes a load no tool renews). Unilateral (active set): a node whose hold pulled it
+  // towards the tool at the end of the last sub-steps (its load f - K (x - x0) along n negative:
+  // the tissue was leaving) is released.
   std::vector<int>& released = released_;
   released.clear();
   for (const Hold& h : held_) {
-    previous.push_back(h.node);
     slot_[h.node] = -1;
     if (h.pulled) released.push_back(h.node);
   }
@@ -226,11 +223,8 @@ void ContactSurfaceDeformation::hold(const ContactFrame& frame, tissue::MassPoin
       }
     }
   }
-  for (int node : previous) {
-    if (slot_[node] < 0) model.set_external_force(node, Eigen::Vector3d::Zero());
-  }
   for (int node : released) slot_[node] = slot_[node] == -2 ? -1 : slot_[node];
-  for (const Hold& h : held_) model.set_external_force(h.node, h.force, h.stiffness);
+  for (const Hold& h : held_) loads.add(h.node, h.force, h.stiffness);
 }
 
 void ContactSurfaceDeformation::after_tissue_step(const ContactFrame& frame,

@@ -131,7 +131,8 @@ class ContactSurfaceDeformation final : public DeformationMethod {
   explicit ContactSurfaceDeformation(ContactSurfaceOptions options = {}) : options_(options) {}
   std::string_view name() const override { return "contact_surface"; }
   // Resolves, then holds the nodes on the contact surface during the sub-steps (see above).
-  void apply(const ContactFrame& frame, tissue::MassPointModel& model) override;
+  void apply(const ContactFrame& frame, tissue::MassPointModel& model,
+             ContactLoads& loads) override;
   // Reads the hold's reaction, then resolves again what the sub-steps let sink into the tool.
   void after_tissue_step(const ContactFrame& frame, tissue::MassPointModel& model) override;
   const ContactResolution& last_resolution() const { return last_; }
@@ -152,7 +153,7 @@ class ContactSurfaceDeformation final : public DeformationMethod {
     Eigen::Vector3d reference;  // position at which `force` was set
     bool pulled;                // at the end of the sub-steps the hold pulled it into the tool
   };
-  void hold(const ContactFrame& frame, tissue::MassPointModel& model);
+  void hold(const ContactFrame& frame, tissue::MassPointModel& model, ContactLoads& loads);
 
   ContactSurfaceOptions options_;
   ContactResolution last_;

@@ -16,23 +16,14 @@ InsertSpringSettings insert_spring_settings(const v1::Methods& methods) {
   return s;
 }
 
-void InsertSpringDeformation::apply(const ContactFrame& frame, tissue::MassPointModel& model) {
-  model.clear_external_forces();
+void InsertSpringDeformation::apply(const ContactFrame& frame, tissue::MassPointModel& model,
+                                    ContactLoads& loads) {
   last_total_.setZero();
   const auto positions = model.positions();
   springs_.update(frame, positions);
   if (springs_.springs().empty()) return;
-  // Several springs share nodes: sum per node before setting (set_external_force overwrites).
-  std::vector<Eigen::Vector3d> forces(model.node_count(), Eigen::Vector3d::Zero());
-  std::vector<double> stiffness(model.node_count(), 0.0);
-  std::vector<int> touched;
-  std::vector<bool> seen(model.node_count(), false);
   for (const auto& [node, f] : springs_.node_forces(frame.tool_centre, positions)) {
-    if (!seen[node]) {
-      seen[node] = true;
-      touched.push_back(node);
-    }
-    forces[node] += f;
+    loads.add(node, f);
     last_total_ += f;
   }
   // Each spring pulls its material point sum_k b_k x_k with -k (x_point - x_tool): the exact
@@ -40,10 +31,10 @@ void InsertSpringDeformation::apply(const ContactFrame& frame, tissue::MassPoint
   // from above (diag(b) - b b^T is PSD for barycentric b), so taking it implicitly stays stable.
   const double k = springs_.settings().stiffness;
   for (const InsertedSpring& s : springs_.springs()) {
-    for (int c = 0; c < 3; ++c) stiffness[s.nodes[c]] += k * s.barycentric[c];
-  }
-  for (int node : touched) {
-    model.set_external_force(node, forces[node], stiffness[node] * Eigen::Matrix3d::Identity());
+    for (int c = 0; c < 3; ++c) {
+      loads.add(s.nodes[c], Eigen::Vector3d::Zero(),
+                k * s.barycentric[c] * Eigen::Matrix3d::Identity());
+    }
   }
 }
 

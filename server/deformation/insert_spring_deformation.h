@@ -28,7 +28,8 @@ class InsertSpringDeformation final : public DeformationMethod {
   explicit InsertSpringDeformation(InsertSpringSettings settings)
       : springs_(with_material_anchor(settings)) {}
   std::string_view name() const override { return "insert_spring"; }
-  void apply(const ContactFrame& frame, tissue::MassPointModel& model) override;
+  void apply(const ContactFrame& frame, tissue::MassPointModel& model,
+             ContactLoads& loads) override;
 
   const InsertedSprings& springs() const { return springs_; }
   // Sum of the external forces set by the last apply() (N), for checking action = reaction.

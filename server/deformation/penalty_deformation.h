@@ -10,7 +10,8 @@ class PenaltyDeformation final : public DeformationMethod {
  public:
   explicit PenaltyDeformation(double stiffness) : stiffness_(stiffness) {}
   std::string_view name() const override { return "penalty"; }
-  void apply(const ContactFrame& frame, tissue::MassPointModel& model) override;
+  void apply(const ContactFrame& frame, tissue::MassPointModel& model,
+             ContactLoads& loads) override;
 
  private:
   double stiffness_;

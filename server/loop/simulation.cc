@@ -7,63 +7,115 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace hvss::loop {
 
-Simulation::Simulation(const v1::Scene& scene, scene::TissueScene tissue)
-    : tissue_(std::move(tissue)),
-      deformation_(deformation::make_deformation(scene.methods())),
-      force_(response::make_force(scene.methods())),
+Simulation::Simulation(const v1::Scene& scene, scene::TissueScene tissue, int tools)
+    : methods_(scene.methods()),
+      tissue_(std::move(tissue)),
+      loads_(tissue_.model.node_count()),
       preprocessing_{tissue_.tool.radius, scene.backtracking().step_amount(),
                      scene.backtracking().epsilon()},
       period_(1.0 / scene.timing().server_rate_hz()),
-      substeps_(static_cast<int>(std::lround(period_ / scene.timing().tissue_dt_s()))),
-      previous_tool_(tissue_.tool.start) {}
+      substeps_(static_cast<int>(std::lround(period_ / scene.timing().tissue_dt_s()))) {
+  if (tools < 1) throw std::invalid_argument("Simulation: needs at least one tool");
+  for (int i = 0; i < tools; ++i) tools_.push_back(make_tool());
+  one_target_.resize(tools_.size(), ToolTarget{tissue_.tool.start, false});
+  one_result_.resize(tools_.size());
+}
+
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+Simulation::Tool Simulation::make_tool() const {
+  Tool t;
+  t.deformation = deformation::make_deformation(methods_);
+  t.force = response::make_force(methods_);
+  t.previous = tissue_.tool.start;
+  return t;
+}
 
 StepResult Simulation::step(const Eigen::Vector3d& tool_target) {
-  StepResult out;
-  out.tool = tool_target;
+  one_target_[0] = {tool_target, true};
+  step(one_target_, one_result_);
+  return one_result_[0];
+}
 
-  // Preprocessing step (Sec. II-A).
-  auto pre = collision::preprocess(tissue_.world, previous_tool_, tool_target, preprocessing_);
-  out.first_contact = pre.first_contact;
-  out.tunnelled = pre.tunnelled;
-  if (pre.tunnelled) {
-    spdlog::warn("t={:.3f}s: the tool crossed a thin part of the tissue within one step", time());
+void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult> out) {
+  if (targets.size() != tools_.size() || out.size() != tools_.size()) {
+    throw std::invalid_argument("Simulation::step: one target and one result per tool");
   }
-  deformation::ContactFrame frame{tool_target, tissue_.tool.radius, pre.first_contact,
-                                  std::move(pre.contacts), &tissue_.surfaces};
-  out.contact = frame.in_contact();
+  const double radius = tissue_.tool.radius;
+  for (std::size_t i = 0; i < tools_.size(); ++i) {
+    Tool& tool = tools_[i];
+    out[i] = StepResult{};
+    out[i].tool = targets[i].centre;
+    if (!targets[i].present) {
+      // A tool that leaves takes its state with it: fresh methods for its next arrival, whose
+      // first step starts at its new position (no sweep from where it was).
+      if (tool.present) tool = make_tool();
+      continue;
+    }
+    if (!tool.present) tool.previous = targets[i].centre;
+    tool.present = true;
 
-  // Deformation step (Sec. II-B), then the tissue advances by whole sub-steps.
-  deformation_->apply(frame, tissue_.model);
+    // Preprocessing step (Sec. II-A).
+    auto pre =
+        collision::preprocess(tissue_.world, tool.previous, targets[i].centre, preprocessing_);
+    out[i].first_contact = pre.first_contact;
+    out[i].tunnelled = pre.tunnelled;
+    if (pre.tunnelled) {
+      spdlog::warn("t={:.3f}s: tool {} crossed a thin part of the tissue within one step", time(),
+                   i);
+    }
+    tool.frame = deformation::ContactFrame{targets[i].centre, radius, pre.first_contact,
+                                           std::move(pre.contacts), &tissue_.surfaces};
+    out[i].contact = tool.frame.in_contact();
+  }
+
+  // Deformation step (Sec. II-B) of every tool, their loads summed, then the tissue advances by
+  // whole sub-steps.
+  for (Tool& tool : tools_) {
+    if (tool.present) tool.deformation->apply(tool.frame, tissue_.model, loads_);
+  }
+  loads_.commit(tissue_.model);
   const double dt = period_ / substeps_;
-  for (int i = 0; i < substeps_; ++i) {
+  int cg_iterations = 0;
+  for (int s = 0; s < substeps_; ++s) {
     tissue_.model.step(dt);
-    out.cg_iterations += tissue_.model.last_step_stats().cg_iterations;
+    cg_iterations += tissue_.model.last_step_stats().cg_iterations;
   }
-  deformation_->after_tissue_step(frame, tissue_.model);
+  for (Tool& tool : tools_) {
+    if (tool.present) tool.deformation->after_tissue_step(tool.frame, tissue_.model);
+  }
   for (int s = 0; s < static_cast<int>(tissue_.surfaces.size()); ++s) {
     tissue_.world.update(s, tissue_.model.positions());
   }
 
-  // What the user sees: how deep the tool still is in the tissue after this step's deformation
-  // (Table I's "penetration"), not the depth the preprocessing found before it.
-  for (const auto& c : tissue_.world.sphere_contacts(tool_target, tissue_.tool.radius)) {
-    out.penetration = std::max(out.penetration, c.depth);
-  }
-
-  // Force-feedback step (Sec. II-C). A non-finite force never leaves the server.
-  out.force = force_->tool_force(frame, tissue_.model);
-  out.finite = tissue_.model.finite() && out.force.allFinite();
-  if (!out.force.allFinite()) out.force.setZero();
-  out.tool_stiffness = force_->tool_stiffness();
-  if (out.tool_stiffness && !out.tool_stiffness->allFinite()) out.tool_stiffness.reset();
-
-  previous_tool_ = tool_target;
   ++steps_;
-  out.time = time();
-  return out;
+  const bool tissue_finite = tissue_.model.finite();
+  for (std::size_t i = 0; i < tools_.size(); ++i) {
+    Tool& tool = tools_[i];
+    StepResult& r = out[i];
+    r.time = time();
+    r.cg_iterations = cg_iterations;
+    r.finite = tissue_finite;
+    if (!tool.present) continue;
+    // What the user sees: how deep the tool still is in the tissue after this step's deformation
+    // (Table I's "penetration"), not the depth the preprocessing found before it.
+    for (const auto& c : tissue_.world.sphere_contacts(r.tool, radius)) {
+      r.penetration = std::max(r.penetration, c.depth);
+    }
+    // Force-feedback step (Sec. II-C). A non-finite force never leaves the server.
+    r.force = tool.force->tool_force(tool.frame, tissue_.model);
+    r.finite = tissue_finite && r.force.allFinite();
+    if (!r.force.allFinite()) r.force.setZero();
+    r.tool_stiffness = tool.force->tool_stiffness();
+    if (r.tool_stiffness && !r.tool_stiffness->allFinite()) r.tool_stiffness.reset();
+    tool.previous = r.tool;
+  }
 }
 
 }  // namespace hvss::loop

@@ -14,6 +14,8 @@
 
 #include <memory>
 #include <optional>
+#include <span>
+#include <vector>
 
 namespace hvss::loop {
 
@@ -32,28 +34,57 @@ struct StepResult {
   std::optional<Eigen::Matrix3d> tool_stiffness;
 };
 
+// One tool's target for a step. An absent tool (a seat no client drives) is out of the scene:
+// nothing collides with it, it loads nothing, and its methods start afresh when it comes back.
+struct ToolTarget {
+  Eigen::Vector3d centre{0, 0, 0};
+  bool present = true;
+};
+
+// Several tools (seats, issue #4/#7) act on one tissue: each has its own deformation and force
+// method objects (their state, e.g. inserted springs, is per tool), their loads are summed
+// (deformation/contact_loads.h) and the tissue advances once per step for all of them. Tools do
+// not collide with each other (not modelled; docs/MULTISEAT.md).
 class Simulation {
  public:
-  Simulation(const v1::Scene& scene, scene::TissueScene tissue);
+  Simulation(const v1::Scene& scene, scene::TissueScene tissue, int tools = 1);
+  ~Simulation();
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
 
-  // Advances one server period with the tool centre at `tool_target`.
+  // Advances one server period; out[i] is tool i's result (an absent tool's is zero force, no
+  // contact). Both spans hold tool_count() entries.
+  void step(std::span<const ToolTarget> targets, std::span<StepResult> out);
+  // One-tool convenience: tool 0 at `tool_target` (the others absent).
   StepResult step(const Eigen::Vector3d& tool_target);
 
+  int tool_count() const { return static_cast<int>(tools_.size()); }
   double period() const { return period_; }
   double time() const { return static_cast<double>(steps_) * period_; }
   const scene::TissueScene& tissue() const { return tissue_; }
-  std::string_view deformation_name() const { return deformation_->name(); }
-  std::string_view force_name() const { return force_->name(); }
+  std::string_view deformation_name() const { return tools_.front().deformation->name(); }
+  std::string_view force_name() const { return tools_.front().force->name(); }
 
  private:
+  struct Tool {
+    std::unique_ptr<deformation::DeformationMethod> deformation;
+    std::unique_ptr<response::ForceMethod> force;
+    Eigen::Vector3d previous{0, 0, 0};  // centre at the end of the last step it was present
+    bool present = false;
+    deformation::ContactFrame frame;
+  };
+  Tool make_tool() const;
+
+  v1::Methods methods_;
   scene::TissueScene tissue_;
-  std::unique_ptr<deformation::DeformationMethod> deformation_;
-  std::unique_ptr<response::ForceMethod> force_;
+  std::vector<Tool> tools_;
+  deformation::ContactLoads loads_;
   collision::PreprocessingSettings preprocessing_;
   double period_ = 0;
   int substeps_ = 1;
   long steps_ = 0;
-  Eigen::Vector3d previous_tool_;
+  std::vector<ToolTarget> one_target_;  // step(Vector3d)'s scratch
+  std::vector<StepResult> one_result_;
 };
 
 }  // namespace hvss::loop

@@ -75,18 +75,14 @@ class TestPenalty final : public def::DeformationMethod {
  public:
   explicit TestPenalty(double k) : k_(k) {}
   std::string_view name() const override { return "test_penalty"; }
-  void apply(const def::ContactFrame& frame, hvss::tissue::MassPointModel& model) override {
-    model.clear_external_forces();
-    std::vector<Vector3d> forces(model.node_count(), Vector3d::Zero());
+  void apply(const def::ContactFrame& frame, hvss::tissue::MassPointModel& /*model*/,
+             def::ContactLoads& loads) override {
     total_.setZero();
     for (const auto& c : frame.contacts) {
       const Vector3d f = k_ * c.depth * c.normal;
       total_ += f;
       const auto& tri = (*frame.surfaces)[c.surface].triangles[c.triangle];
-      for (int k = 0; k < 3; ++k) forces[tri[k]] -= c.barycentric[k] * f;
-    }
-    for (int i = 0; i < model.node_count(); ++i) {
-      if (!forces[i].isZero()) model.set_external_force(i, forces[i]);
+      for (int k = 0; k < 3; ++k) loads.add(tri[k], -c.barycentric[k] * f);
     }
   }
   const Vector3d& total() const { return total_; }
@@ -100,13 +96,14 @@ class TestPenalty final : public def::DeformationMethod {
 class Stepper {
  public:
   Stepper(hvss::scene::TissueScene& t, def::DeformationMethod& d, rsp::ForceMethod& f)
-      : t_(t), d_(d), f_(f), previous_(t.tool.start) {}
+      : t_(t), d_(d), f_(f), loads_(t.model.node_count()), previous_(t.tool.start) {}
 
   Vector3d step(const Vector3d& target) {
     auto pre = hvss::collision::preprocess(t_.world, previous_, target, {kRadius, 10, 1e-4});
     frame_ = def::ContactFrame{target, kRadius, pre.first_contact, std::move(pre.contacts),
                                &t_.surfaces};
-    d_.apply(frame_, t_.model);
+    d_.apply(frame_, t_.model, loads_);
+    loads_.commit(t_.model);
     t_.model.step(kPeriod);
     t_.world.update(0, t_.model.positions());
     previous_ = target;
@@ -118,6 +115,7 @@ class Stepper {
   hvss::scene::TissueScene& t_;
   def::DeformationMethod& d_;
   rsp::ForceMethod& f_;
+  def::ContactLoads loads_;
   Vector3d previous_;
   def::ContactFrame frame_;
 };
