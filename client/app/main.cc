@@ -160,6 +160,7 @@ int main(int argc, char** argv) {
   hvss::client::ClientNetworkOptions net;
   double wait_server = 10.0, mesh_wait = 5.0;
   bool mesh = false, no_guard = false;
+  std::vector<double> path_offset{0, 0, 0};
   app.add_option("--device", device_name, "Device back-end")
       ->check(CLI::IsMember(hvss::device::device_names()))
       ->capture_default_str();
@@ -182,6 +183,18 @@ int main(int argc, char** argv) {
   app.add_option("--domain", net.domain, "Networked: DDS domain id")->capture_default_str();
   app.add_option("--session", net.session, "Networked: session name (the DDS partition)")
       ->capture_default_str();
+  app.add_option("--seat", net.seat, "Networked: the seat (tool) this client drives")
+      ->check(CLI::Range(0, 63))
+      ->capture_default_str();
+  app.add_option("--strength", net.ownership_strength,
+                 "Networked: ownership strength; a higher one takes the seat over from a "
+                 "driving client (instructor), which gets it back when this one stops")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--path-offset", path_offset,
+                 "Networked with --device sim: shift the hand's path by dx dy dz (m), e.g. for a "
+                 "second seat pressing elsewhere")
+      ->expected(3);
   app.add_option("--wait-server", wait_server,
                  "Networked: wait up to this long (s) for the server before starting")
       ->check(CLI::NonNegativeNumber)
@@ -234,7 +247,14 @@ int main(int argc, char** argv) {
     device_options.target = press_and_stroke;
     device_options.replay_file = replay_file;
     if (server && !scene_file.empty()) {
-      auto path = scene_path(scene_file);
+      const Eigen::Vector3d offset(path_offset[0], path_offset[1], path_offset[2]);
+      if (!offset.allFinite()) {
+        spdlog::error("--path-offset: not a finite vector");
+        return hvss::cli::kUsageError;
+      }
+      auto waypoints = scene_path(scene_file).waypoints();
+      for (auto& w : waypoints) w.position += offset;
+      hvss::loop::Trajectory path(std::move(waypoints));
       device_options.sim.initial_position = path.position(0);
       device_options.target = [path = std::move(path)](double t) { return path.position(t); };
     }
@@ -353,7 +373,11 @@ int main(int argc, char** argv) {
                        {"commands_dropped", ns->commands_dropped},
                        {"write_failures", ns->write_failures},
                        {"feedback_received", ns->feedback_received},
-                       {"feedback_dropped", ns->feedback_dropped}};
+                       {"feedback_dropped", ns->feedback_dropped},
+                       {"feedback_not_ours", ns->feedback_not_ours},
+                       {"takeovers", ns->takeovers},
+                       {"client_id", ns->client_id},
+                       {"strength", net.ownership_strength}};
         round_trip = {{"median", ns->round_trip_us_median},
                       {"p99", ns->round_trip_us_p99},
                       {"max", ns->round_trip_us_max},

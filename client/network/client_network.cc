@@ -10,6 +10,9 @@
 #include <cerrno>
 #include <ctime>
 #include <optional>
+#include <random>
+
+#include <spdlog/spdlog.h>
 
 namespace hvss::client {
 namespace {
@@ -51,16 +54,35 @@ servo::Feedback to_servo(const transport::Sample<v1::Feedback>& s) {
   return fb;
 }
 
+uint64_t random_client_id() {
+  std::random_device device;
+  std::uniform_int_distribution<uint64_t> any(1, UINT64_MAX);
+  return any(device);
+}
+
 }  // namespace
 
 struct ClientNetwork::Impl {
-  explicit Impl(const ClientNetworkOptions& o)
-      : domain(o.domain), participant(domain, o.session), commands(participant) {
+  Impl(const ClientNetworkOptions& o, uint64_t id)
+      : domain(o.domain),
+        participant(domain, o.session),
+        commands(participant, o.ownership_strength),
+        client_id(id) {
     round_trip_us.reserve(kMaxRoundTrips);
   }
 
   // Listener thread: the only writer of `feedback` and of the round-trip samples.
   void on_feedback(const transport::Sample<v1::Feedback>& s) {
+    const uint64_t driver = s.msg.driver_client_id();
+    const bool ours = driver == 0 || driver == client_id;
+    if (!ours) {
+      not_ours.fetch_add(1, std::memory_order_relaxed);
+      if (driving.exchange(false, std::memory_order_relaxed)) {
+        takeovers.fetch_add(1, std::memory_order_relaxed);
+      }
+      return;
+    }
+    driving.store(true, std::memory_order_relaxed);
     feedback->publish(to_servo(s));
     const uint64_t seq = s.msg.command_seq();
     if (seq == 0 || seq == last_echoed) return;  // nothing echoed yet, or already measured
@@ -84,6 +106,9 @@ struct ClientNetwork::Impl {
   uint64_t last_echoed = 0;           // listener thread
   std::vector<double> round_trip_us;  // listener thread; read after the reader is gone
   std::atomic<uint64_t> round_trips{0};
+  uint64_t client_id;
+  std::atomic<bool> driving{false};  // listener: the last feedback was for our commands
+  std::atomic<uint64_t> not_ours{0}, takeovers{0};
   uint64_t sent = 0, coalesced = 0, write_failures = 0;  // network thread; read after join
   // Last member: destroyed first, so no callback runs into the members above. Created in start()
   // because the callback needs the servo loop's buffer.
@@ -91,7 +116,10 @@ struct ClientNetwork::Impl {
 };
 
 ClientNetwork::ClientNetwork(const ClientNetworkOptions& options)
-    : options_(options), impl_(std::make_unique<Impl>(options)), ring_(options.ring_capacity) {}
+    : options_(options),
+      client_id_(options.client_id != 0 ? options.client_id : random_client_id()),
+      impl_(std::make_unique<Impl>(options, client_id_)),
+      ring_(options.ring_capacity) {}
 
 ClientNetwork::~ClientNetwork() { stop(); }
 
@@ -126,8 +154,10 @@ void ClientNetwork::publish(const servo::ToolCommand& command) noexcept {
 void ClientNetwork::network_thread() {
   v1::ToolCommand msg;  // reused: no allocation per command
   msg.set_seat(options_.seat);
+  msg.set_client_id(client_id_);
   msg.mutable_orientation()->set_w(1.0);  // the sphere tool's orientation does not matter yet
   servo::ToolCommand c, newest;
+  uint64_t takeovers_logged = 0;
   const timespec poll{0, static_cast<long>(std::chrono::nanoseconds(kPollPeriod).count())};
   while (!stop_.load(std::memory_order_relaxed)) {
     bool have = false;
@@ -151,6 +181,12 @@ void ClientNetwork::network_thread() {
         ++impl_->write_failures;
       }
     }
+    // The network thread may log (the servo thread never does): a takeover, once each.
+    if (const uint64_t t = impl_->takeovers.load(std::memory_order_relaxed); t > takeovers_logged) {
+      takeovers_logged = t;
+      spdlog::warn("seat {} is driven by another client now (taken over): force fades out",
+                   options_.seat);
+    }
     nanosleep(&poll, nullptr);
   }
 }
@@ -166,6 +202,9 @@ ClientNetworkStats ClientNetwork::stats() const {
   s.feedback_received = impl_->reader ? impl_->reader->delivered() : last_feedback_;
   s.feedback_dropped = impl_->reader ? impl_->reader->drops().total() : last_feedback_drops_;
   s.round_trips = impl_->round_trips.load(std::memory_order_relaxed);
+  s.feedback_not_ours = impl_->not_ours.load(std::memory_order_relaxed);
+  s.takeovers = impl_->takeovers.load(std::memory_order_relaxed);
+  s.client_id = client_id_;
   const auto& rt = impl_->round_trip_us;
   s.round_trip_us_median = stats::percentile(rt, 0.5);
   s.round_trip_us_p99 = stats::percentile(rt, 0.99);

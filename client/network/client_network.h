@@ -7,7 +7,9 @@
 //              ones; best effort, keep-last 1), notes its send time by seq
 //   Cyclone listener thread: Feedback of our seat -> servo::Feedback (local contact model
 //              included) -> the servo loop's feedback TripleBuffer (wait-free publish), and the
-//              round trip of the command seq it echoes
+//              round trip of the command seq it echoes. Feedback driven by another client's
+//              commands (an instructor took the seat over: driver_client_id differs) is not
+//              handed over, so the servo loop's watchdog fades the force out until it is ours again
 //
 // Round trip = receive time of the first Feedback echoing command seq s - the time the network
 // thread wrote command s (both CLOCK_MONOTONIC on this machine). It includes the wait for the
@@ -39,6 +41,10 @@ struct ClientNetworkOptions {
   std::string session = "hvss";
   uint32_t seat = 0;
   std::size_t ring_capacity = 256;  // commands; 256 ms of servo ticks
+  // The seat is driven by the live client with the highest strength (topics.h): an instructor
+  // takes a trainee's seat over with a higher one and hands it back by stopping.
+  int32_t ownership_strength = 0;
+  uint64_t client_id = 0;  // 0: a random non-zero id
 };
 
 struct ClientNetworkStats {
@@ -48,7 +54,12 @@ struct ClientNetworkStats {
   uint64_t write_failures = 0;
   uint64_t feedback_received = 0;
   uint64_t feedback_dropped = 0;  // failed the transport's checks
-  uint64_t round_trips = 0;       // samples behind the percentiles
+  // Feedback for our seat computed from another client's commands (our seat was taken over):
+  // not handed to the servo loop, whose watchdog then fades the force out.
+  uint64_t feedback_not_ours = 0;
+  uint64_t takeovers = 0;  // times the seat went to another client while we were driving it
+  uint64_t client_id = 0;
+  uint64_t round_trips = 0;  // samples behind the percentiles
   double round_trip_us_median = 0, round_trip_us_p99 = 0, round_trip_us_max = 0;
 };
 
@@ -75,6 +86,8 @@ class ClientNetwork final : public servo::CommandSink {
   // Servo thread: wait-free, no allocation, no system call.
   void publish(const servo::ToolCommand& command) noexcept override;
 
+  uint64_t client_id() const { return client_id_; }
+
   // Final after stop(); while running, the round-trip percentiles are not safe to read.
   ClientNetworkStats stats() const;
 
@@ -88,6 +101,7 @@ class ClientNetwork final : public servo::CommandSink {
   void network_thread();
 
   ClientNetworkOptions options_;
+  uint64_t client_id_;
   std::unique_ptr<Impl> impl_;
   concurrency::SpscRing<servo::ToolCommand> ring_;
   std::atomic<uint64_t> dropped_{0};

@@ -26,6 +26,10 @@ dds_qos_t* make_qos(Kind kind) {
   dds_qset_durability(qos,
                       q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.history_depth);
+  if (q.exclusive_ownership) dds_qset_ownership(qos, DDS_OWNERSHIP_EXCLUSIVE);
+  if (q.liveliness_lease_ms > 0) {
+    dds_qset_liveliness(qos, DDS_LIVELINESS_MANUAL_BY_TOPIC, DDS_MSECS(q.liveliness_lease_ms));
+  }
   // Transient-local is served from the writer's own keep-last history, so the depth above is
   // also what a late joiner receives per instance.
   return qos;

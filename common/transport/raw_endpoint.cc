@@ -30,9 +30,10 @@ struct RawWriter::Impl {
   Entity writer;
 };
 
-RawWriter::RawWriter(const Participant& participant, Kind kind)
+RawWriter::RawWriter(const Participant& participant, Kind kind, int32_t ownership_strength)
     : impl_(std::make_unique<Impl>(Impl{participant.impl(), kind, {}})) {
   dds_qos_t* qos = detail::make_qos(kind);
+  if (kind_info(kind).qos.exclusive_ownership) dds_qset_ownership_strength(qos, ownership_strength);
   const dds_entity_t w =
       dds_create_writer(impl_->participant->publisher.get(),
                         impl_->participant->topics[kind_index(kind)].get(), qos, nullptr);

@@ -28,7 +28,9 @@ const char* to_string(WriteStatus s);
 
 class RawWriter {
  public:
-  RawWriter(const Participant& participant, Kind kind);
+  // ownership_strength: for kinds with exclusive ownership (topics.h), readers take an instance
+  // from the live writer with the highest strength.
+  RawWriter(const Participant& participant, Kind kind, int32_t ownership_strength = 0);
   ~RawWriter();
   RawWriter(RawWriter&&) noexcept;
   RawWriter& operator=(RawWriter&&) noexcept;

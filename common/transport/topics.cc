@@ -11,7 +11,11 @@ namespace {
 // A float keyframe costs 12 bytes per vertex: 16 MiB is ~1.4 M vertices. Deltas use zigzag
 // varints, at most 4 + 3 * 5 bytes per vertex.
 constexpr std::array<KindInfo, kKindCount> kKinds{{
-    {Kind::kToolCommand, "ToolCommand", "hvss_ToolCommand", {false, false, 1}, 512},
+    {Kind::kToolCommand,
+     "ToolCommand",
+     "hvss_ToolCommand",
+     {false, false, 1, true, kCommandLeaseMs},
+     512},
     {Kind::kFeedback, "Feedback", "hvss_Feedback", {false, false, 1}, 2048},
     {Kind::kMeshKeyframe, "MeshKeyframe", "hvss_MeshKeyframe", {true, true, 1}, 16u << 20},
     {Kind::kMeshDelta, "MeshDelta", "hvss_MeshDelta", {true, false, 16}, 4u << 20},

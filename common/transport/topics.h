@@ -3,7 +3,7 @@
 // place that fixes a kind's topic name, QoS and payload cap, so writers and readers always match.
 //
 //   kind           topic                 reliability  durability       history       cap
-//   ToolCommand    hvss_ToolCommand      best effort  volatile         keep-last 1   512 B
+//   ToolCommand    hvss_ToolCommand      best effort  volatile         keep-last 1   512 B   (*)
 //   Feedback       hvss_Feedback         best effort  volatile         keep-last 1   2 KiB
 //   MeshKeyframe   hvss_MeshKeyframe     reliable     transient-local  keep-last 1   16 MiB
 //   MeshDelta      hvss_MeshDelta        reliable     volatile         keep-last 16  4 MiB
@@ -14,6 +14,14 @@
 // but a reader that falls more than 16 behind on one object resynchronises from the next keyframe
 // rather than stall the server. Keyframes and status are state: transient-local with keep-last 1
 // gives a late joiner the latest one per instance.
+//
+// (*) A seat is driven by one client at a time (issue #7): ToolCommand has EXCLUSIVE ownership —
+// per seat, readers take only the samples of the live writer with the highest ownership strength
+// (an instructor's client writes with a higher strength than the trainee's and so takes the seat
+// over; when it stops, the seat falls back to the trainee). Its liveliness is MANUAL_BY_TOPIC
+// with a lease of kCommandLeaseMs: every command asserts it, so a client that stops writing
+// (killed, hung, unplugged) loses its seat's ownership within the lease, and the server withdraws
+// a tool whose newest command is older than that (server/network/seat_table.h).
 
 #include <cstddef>
 #include <cstdint>
@@ -36,7 +44,13 @@ struct TopicQos {
   bool reliable = false;
   bool transient_local = false;
   int32_t history_depth = 1;  // keep-last depth per instance
+  bool exclusive_ownership = false;
+  int32_t liveliness_lease_ms = 0;  // > 0: MANUAL_BY_TOPIC with this lease; 0: automatic, infinite
 };
+
+// The ToolCommand liveliness lease (see (*) above): a client writes at 1 kHz, so 250 ms is 250
+// missed commands — no false alarm from scheduling jitter — and well inside issue #7's 500 ms.
+inline constexpr int32_t kCommandLeaseMs = 250;
 
 struct KindInfo {
   Kind kind;

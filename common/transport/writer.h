@@ -18,7 +18,8 @@ class Writer {
  public:
   static constexpr Kind kKind = MessageKind<Msg>::value;
 
-  explicit Writer(const Participant& participant) : raw_(participant, kKind) {}
+  explicit Writer(const Participant& participant, int32_t ownership_strength = 0)
+      : raw_(participant, kKind, ownership_strength) {}
 
   // seat: the instance key (seat; object id for MeshKeyframe/MeshDelta; 0 for SessionStatus).
   // Stamps kWireVersion and the send time (CLOCK_MONOTONIC). A message readers would drop

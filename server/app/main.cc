@@ -50,7 +50,7 @@ void write_json(const std::string& file, const nlohmann::json& j) {
 // every thread inherits the mask and the signals wait for run_networked's sigtimedwait instead of
 // killing the process: a signal ends the run cleanly with a summary and exit code 0.
 int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& meshes,
-                  const hvss::network::NetworkedServerOptions& options,
+                  const hvss::network::NetworkedServerOptions& options, int seats,
                   const std::string& summary_file, const std::string& final_mesh_file) {
   sigset_t signals;
   sigemptyset(&signals);
@@ -58,14 +58,28 @@ int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& 
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  hvss::loop::Simulation sim(scene, hvss::scene::build_tissue_scene(scene, meshes));
+  hvss::loop::Simulation sim(scene, hvss::scene::build_tissue_scene(scene, meshes), seats);
   const auto s = hvss::network::run_networked(sim, scene, options, signals);
   spdlog::info(
       "{} steps in {:.2f} s ({:.1f} Hz of {} Hz), step median {:.0f} us p99 {:.0f} us, {} "
-      "overruns, {} commands from seat 0 (last seq {}), {} feedback sent, peak force {:.3f} N",
+      "overruns, {} commands (seat 0 last seq {}), {} feedback sent, peak force {:.3f} N",
       s.steps, s.elapsed_s, s.rate_hz, scene.timing().server_rate_hz(), s.step_us_median,
       s.step_us_p99, s.overruns, s.commands_received, s.last_command_seq, s.feedback_sent,
       s.peak_force_n);
+  nlohmann::json seat_list = nlohmann::json::array();
+  for (const auto& seat : s.seats) {
+    if (seat.commands > 0) {
+      spdlog::info("seat {}: {} commands, joined {}x, left {}x, {} driver changes", seat.seat,
+                   seat.commands, seat.joins, seat.leaves, seat.driver_changes);
+    }
+    seat_list.push_back({{"seat", seat.seat},
+                         {"commands", seat.commands},
+                         {"joins", seat.joins},
+                         {"leaves", seat.leaves},
+                         {"driver_changes", seat.driver_changes},
+                         {"present_steps", seat.present_steps},
+                         {"last_command_seq", seat.last_command_seq}});
+  }
   if (!summary_file.empty()) {
     write_json(
         summary_file,
@@ -86,6 +100,7 @@ int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& 
            {"elapsed_s", s.schedule_elapsed_s}}},
          {"commands_received", s.commands_received},
          {"last_command_seq", s.last_command_seq},
+         {"seats", seat_list},
          {"feedback_sent", s.feedback_sent},
          {"write_failures", s.write_failures},
          {"mesh_keyframes_sent", s.mesh_keyframes_sent},
@@ -126,6 +141,7 @@ int main(int argc, char** argv) {
   std::string scene_file, trajectory = "press_tumour", trace_file, summary_file, log_level = "info";
   std::string deformation, force, final_mesh_file;
   bool describe_only = false, offline = false;
+  int max_seats = 4;
   hvss::network::NetworkedServerOptions net;
   app.add_option("--scene", scene_file, "Scene file (protobuf text format)")->required();
   app.add_flag("--describe", describe_only, "Print the scene's objects as JSON on stdout and exit");
@@ -153,6 +169,11 @@ int main(int argc, char** argv) {
                  "Networked: seconds between MeshKeyframes (0: only at start)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--max-seats", max_seats,
+                 "Networked: seats 0..N-1, one tool each (a seat's tool is in the scene while its "
+                 "client sends commands)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   app.add_option("--final-mesh", final_mesh_file,
                  "Networked: write the exact final positions of every object (JSON) at the end");
   hvss::cli::add_log_level(app, log_level);
@@ -166,7 +187,9 @@ int main(int argc, char** argv) {
       std::cout << describe(meshes).dump() << '\n';
       return 0;
     }
-    if (!offline) return run_networked(scene, meshes, net, summary_file, final_mesh_file);
+    if (!offline) {
+      return run_networked(scene, meshes, net, max_seats, summary_file, final_mesh_file);
+    }
     auto tissue = hvss::scene::build_tissue_scene(scene, meshes);
     const auto path = trajectory == "press_tumour" ? hvss::loop::press_tumour_path(tissue)
                                                    : hvss::loop::load_trajectory(trajectory);

@@ -8,6 +8,8 @@
 #include "common/transport/writer.h"
 #include "server/network/feedback_model.h"
 #include "server/network/fixed_rate_schedule.h"
+#include "server/network/seat_inbox.h"
+#include "server/network/seat_table.h"
 
 #include <spdlog/spdlog.h>
 
@@ -24,7 +26,6 @@ namespace {
 
 using transport::monotonic_ns;
 
-constexpr uint32_t kSeat = 0;  // one seat for now; seats are instance keys on the same topics
 // Step-time samples kept for the summary when the run has no planned duration (1 h at 500 Hz).
 constexpr std::size_t kMaxUnplannedSamples = 1'800'000;
 
@@ -55,7 +56,8 @@ struct LiveCounters {
   std::atomic<uint64_t> step_ns_sum{0};
   std::atomic<uint64_t> step_ns_max{0};  // since the status thread last reset it
   std::atomic<uint64_t> overruns{0};
-  std::atomic<uint64_t> last_command_seq{0};
+  std::atomic<uint64_t> last_command_seq{0};  // seat 0's
+  std::atomic<uint64_t> connected_seats{0};   // bit s: seat s's tool is in the scene
 };
 
 struct MeshStream {
@@ -81,7 +83,11 @@ class Server {
         options_(options),
         domain_(options.domain),
         participant_(domain_, options.session),
-        commands_(participant_, {.seat = kSeat, .on_sample = {}}),
+        seats_(sim.tool_count()),
+        inbox_(seats_),
+        seat_clients_(std::make_unique<std::atomic<uint64_t>[]>(static_cast<std::size_t>(seats_))),
+        commands_(participant_, {.seat = std::nullopt,
+                                 .on_sample = [this](const auto& c) { inbox_.deliver(c); }}),
         feedback_writer_(participant_),
         status_writer_(participant_),
         keyframe_writer_(participant_),
@@ -112,12 +118,13 @@ class Server {
 
   NetworkedServerSummary run(const sigset_t& signals) {
     publish_keyframes();
-    write_status(v1::SESSION_RUNNING, false);
+    write_status(v1::SESSION_RUNNING);
     spdlog::info(
         "networked server: domain {} session '{}' (DDS config: {}), {} Hz, deformation {}, force "
-        "{}, seat {}, mesh deltas {}",
+        "{}, seats 0-{} (lease {} ms), mesh deltas {}",
         options_.domain, options_.session, transport::to_string(domain_.config_source()),
-        scene_.timing().server_rate_hz(), sim_.deformation_name(), sim_.force_name(), kSeat,
+        scene_.timing().server_rate_hz(), sim_.deformation_name(), sim_.force_name(), seats_ - 1,
+        transport::kCommandLeaseMs,
         mesh_hz_ > 0 ? fmt::format("at {} Hz", mesh_hz_) : std::string("off"));
 
     const int64_t t0 = monotonic_ns();
@@ -129,7 +136,7 @@ class Server {
     // The simulation thread has ended: this thread now owns the mesh writers. Bring every
     // receiver to the final step, then say which step that is.
     publish_final_meshes(live_.steps.load());
-    write_status(v1::SESSION_STOPPING, false);
+    write_status(v1::SESSION_STOPPING);
 
     NetworkedServerSummary s = summary_;
     s.stopped_by_signal = by_signal;
@@ -142,8 +149,15 @@ class Server {
     s.step_us_max = step_us_.empty() ? 0 : *std::max_element(step_us_.begin(), step_us_.end());
     s.commands_received = commands_.delivered();
     s.last_command_seq = live_.last_command_seq.load();
+    for (int i = 0; i < seats_; ++i) {
+      const SeatState& st = seat_table_.seat(i);
+      s.seats.push_back({static_cast<uint32_t>(i), inbox_.delivered(i), st.joins, st.leaves,
+                         st.driver_changes, st.present_steps,
+                         st.present || st.joins > 0 ? st.command.seq : 0});
+    }
     const auto drops = commands_.drops();
-    s.dropped["ToolCommand"] = drops.total();
+    s.dropped["ToolCommand"] = drops.total() + inbox_.unknown_seat();
+    if (inbox_.unknown_seat() > 0) s.dropped["ToolCommand.unknown_seat"] = inbox_.unknown_seat();
     for (std::size_t r = 0; r < transport::kDropReasonCount; ++r) {
       if (drops.by_reason[r] == 0) continue;
       s.dropped[std::string("ToolCommand.") +
@@ -169,13 +183,17 @@ class Server {
   }
 
   // Main thread only (status_writer_ is not shared).
-  void write_status(v1::SessionState state, bool seat_connected) {
+  void write_status(v1::SessionState state) {
     status_.Clear();
     status_.set_session(options_.session);
     status_.set_scene(scene_.name());
-    auto* seat = status_.add_seats();
-    seat->set_seat(kSeat);
-    seat->set_connected(seat_connected);
+    const uint64_t connected = live_.connected_seats.load(std::memory_order_relaxed);
+    for (int i = 0; i < seats_; ++i) {
+      auto* seat = status_.add_seats();
+      seat->set_seat(static_cast<uint32_t>(i));
+      seat->set_connected(state == v1::SESSION_RUNNING && ((connected >> i) & 1u) != 0);
+      if (seat->connected()) seat->set_client_id(seat_clients_[i].load(std::memory_order_relaxed));
+    }
     status_.set_server_rate_hz(scene_.timing().server_rate_hz());
     status_.set_state(state);
     for (const auto& m : meshes_) status_.add_objects(sim_.tissue().model.body_name(m.body));
@@ -191,7 +209,7 @@ class Server {
     const int64_t end =
         options_.duration_s > 0 ? t0 + static_cast<int64_t>(options_.duration_s * 1e9) : INT64_MAX;
     int64_t last = t0, next_report = t0 + 1'000'000'000;
-    uint64_t last_steps = 0, last_sum = 0, last_delivered = 0;
+    uint64_t last_steps = 0, last_sum = 0;
     for (;;) {
       const int64_t now = monotonic_ns();
       if (now >= end) return false;
@@ -208,34 +226,40 @@ class Server {
       const uint64_t steps = live_.steps.load(std::memory_order_relaxed);
       const uint64_t sum = live_.step_ns_sum.load(std::memory_order_relaxed);
       const uint64_t max_ns = live_.step_ns_max.exchange(0, std::memory_order_relaxed);
-      const uint64_t delivered = commands_.delivered();
       const uint64_t n = steps - last_steps;
-      const bool connected = delivered > last_delivered;  // a command within the last second
+      const uint64_t connected = live_.connected_seats.load(std::memory_order_relaxed);
+      std::string seats;
+      for (int i = 0; i < seats_; ++i) {
+        if (((connected >> i) & 1u) == 0) continue;
+        if (!seats.empty()) seats += ',';
+        seats += std::to_string(i);
+      }
       spdlog::info(
-          "step {}: {:.1f} Hz, step mean {:.0f} us max {:.0f} us, overruns {}, seat {} {} "
-          "(command seq {})",
+          "step {}: {:.1f} Hz, step mean {:.0f} us max {:.0f} us, overruns {}, seats connected "
+          "[{}] (seat 0 command seq {})",
           steps, static_cast<double>(n) / (static_cast<double>(t - last) * 1e-9),
           n ? static_cast<double>(sum - last_sum) * 1e-3 / static_cast<double>(n) : 0.0,
-          static_cast<double>(max_ns) * 1e-3, live_.overruns.load(std::memory_order_relaxed), kSeat,
-          connected ? "connected" : "idle", live_.last_command_seq.load(std::memory_order_relaxed));
-      write_status(v1::SESSION_RUNNING, connected);
+          static_cast<double>(max_ns) * 1e-3, live_.overruns.load(std::memory_order_relaxed), seats,
+          live_.last_command_seq.load(std::memory_order_relaxed));
+      write_status(v1::SESSION_RUNNING);
       last = t;
       last_steps = steps;
       last_sum = sum;
-      last_delivered = delivered;
     }
   }
 
-  // Simulation thread: the only user of sim_, commands_.latest(), feedback_writer_ and
+  // Simulation thread: the only user of sim_, seat_table_, inbox_.newest(), feedback_writer_ and
   // delta_writer_ while it runs.
   void simulate(int64_t t0) {
     ContactStiffnessSettings stiffness_settings;
     stiffness_settings.prior_n_per_m = scene_.methods().penalty_stiffness_n_per_m();
-    ContactStiffnessEstimator stiffness(stiffness_settings);
+    std::vector<ContactStiffnessEstimator> stiffness(static_cast<std::size_t>(seats_),
+                                                     ContactStiffnessEstimator(stiffness_settings));
     const double radius = sim_.tissue().tool.radius;
     const Eigen::Vector3d start = sim_.tissue().tool.start;
+    std::vector<loop::ToolTarget> targets(static_cast<std::size_t>(seats_), {start, false});
+    std::vector<loop::StepResult> results(static_cast<std::size_t>(seats_));
     v1::Feedback fb;
-    fb.set_seat(kSeat);
     v1::MeshDelta delta;
     FixedRateSchedule schedule(t0, period_ns_);
     uint64_t step = 0;
@@ -244,39 +268,53 @@ class Server {
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
       }
       const int64_t begin = monotonic_ns();
-      Eigen::Vector3d pose = start;
-      uint64_t command_seq = 0;
-      int64_t command_time = 0;
-      if (const auto* c = commands_.latest()) {
-        pose = {c->msg.position().x(), c->msg.position().y(), c->msg.position().z()};
-        command_seq = c->msg.seq();
-        command_time = c->msg.device_time_ns();
+      uint64_t connected = 0;
+      for (int i = 0; i < seats_; ++i) {
+        const SeatEvent event = seat_table_.update(i, inbox_.newest(i), begin);
+        const SeatState& seat = seat_table_.seat(i);
+        log_seat_event(i, event, seat);
+        targets[i] = {seat.present ? seat.command.position : start, seat.present};
+        if (seat.present) {
+          connected |= uint64_t{1} << i;
+          seat_clients_[i].store(seat.command.client_id, std::memory_order_relaxed);
+        } else if (event == SeatEvent::kLeft) {
+          stiffness[i] = ContactStiffnessEstimator(stiffness_settings);
+        }
       }
-      const loop::StepResult r = sim_.step(pose);
+      live_.connected_seats.store(connected, std::memory_order_relaxed);
+      sim_.step(targets, results);
       ++step;
-      if (!r.finite) ++summary_.non_finite_steps;
-      if (r.contact) ++summary_.contact_steps;
-      summary_.peak_force_n = std::max(summary_.peak_force_n, r.force.norm());
 
-      fb.set_command_seq(command_seq);
-      fb.set_command_device_time_ns(command_time);
-      fb.set_server_step(step);
-      set(*fb.mutable_force(), r.force);
-      const Eigen::Matrix3d& k = stiffness.update(r);
-      fill_contact_model(r, k, radius, *fb.mutable_model());
-      if (fb.model().valid()) {
-        const Eigen::Vector3d n = r.force.normalized();
-        const double kn = n.dot(k * n);
-        ++summary_.model_steps;
-        summary_.model_normal_stiffness_mean +=
-            (kn - summary_.model_normal_stiffness_mean) / static_cast<double>(summary_.model_steps);
-        summary_.model_normal_stiffness_max = std::max(summary_.model_normal_stiffness_max, kn);
-      }
-      fb.set_server_time_ns(monotonic_ns());
-      if (feedback_writer_.write(kSeat, step, fb) == transport::WriteStatus::kOk) {
-        ++summary_.feedback_sent;
-      } else {
-        ++summary_.write_failures;
+      for (int i = 0; i < seats_; ++i) {
+        if (!targets[i].present) continue;
+        const loop::StepResult& r = results[i];
+        const SeatCommand& command = seat_table_.seat(i).command;
+        if (!r.finite) ++summary_.non_finite_steps;
+        if (r.contact) ++summary_.contact_steps;
+        summary_.peak_force_n = std::max(summary_.peak_force_n, r.force.norm());
+        fb.set_seat(static_cast<uint32_t>(i));
+        fb.set_command_seq(command.seq);
+        fb.set_command_device_time_ns(command.device_time_ns);
+        fb.set_driver_client_id(command.client_id);
+        fb.set_server_step(step);
+        set(*fb.mutable_force(), r.force);
+        const Eigen::Matrix3d& k = stiffness[i].update(r);
+        fill_contact_model(r, k, radius, *fb.mutable_model());
+        if (fb.model().valid()) {
+          const Eigen::Vector3d n = r.force.normalized();
+          const double kn = n.dot(k * n);
+          ++summary_.model_steps;
+          summary_.model_normal_stiffness_mean += (kn - summary_.model_normal_stiffness_mean) /
+                                                  static_cast<double>(summary_.model_steps);
+          summary_.model_normal_stiffness_max = std::max(summary_.model_normal_stiffness_max, kn);
+        }
+        fb.set_server_time_ns(monotonic_ns());
+        if (feedback_writer_.write(static_cast<uint32_t>(i), step, fb) ==
+            transport::WriteStatus::kOk) {
+          ++summary_.feedback_sent;
+        } else {
+          ++summary_.write_failures;
+        }
       }
       publish_meshes(step, delta);
 
@@ -287,7 +325,7 @@ class Server {
       if (ns > live_.step_ns_max.load(std::memory_order_relaxed)) {
         live_.step_ns_max.store(ns, std::memory_order_relaxed);  // single writer: no CAS needed
       }
-      live_.last_command_seq.store(command_seq, std::memory_order_relaxed);
+      live_.last_command_seq.store(seat_table_.seat(0).command.seq, std::memory_order_relaxed);
       live_.steps.store(step, std::memory_order_relaxed);
       if (schedule.finish_step(end)) live_.overruns.fetch_add(1, std::memory_order_relaxed);
       summary_.skipped_periods = schedule.skipped();
@@ -295,6 +333,26 @@ class Server {
       summary_.schedule_elapsed_s = static_cast<double>(end - t0) * 1e-9;
     }
     summary_.period_s = static_cast<double>(period_ns_) * 1e-9;
+  }
+
+  // Simulation thread; a seat changes at most a few times a session, so logging here (spdlog is
+  // synchronous) costs nothing that matters.
+  void log_seat_event(int seat, SeatEvent event, const SeatState& s) {
+    switch (event) {
+      case SeatEvent::kNone:
+        return;
+      case SeatEvent::kJoined:
+        spdlog::info("seat {}: client {:016x} joined; its tool enters the scene", seat,
+                     s.command.client_id);
+        return;
+      case SeatEvent::kLeft:
+        spdlog::warn("seat {}: no command for {} ms (client {:016x} gone): tool withdrawn", seat,
+                     transport::kCommandLeaseMs, s.command.client_id);
+        return;
+      case SeatEvent::kDriverChanged:
+        spdlog::info("seat {}: now driven by client {:016x}", seat, s.command.client_id);
+        return;
+    }
   }
 
   // Simulation thread: a keyframe per object when one is due (it also replaces that step's
@@ -360,6 +418,10 @@ class Server {
   NetworkedServerOptions options_;
   transport::Domain domain_;
   transport::Participant participant_;
+  int seats_;
+  SeatInbox inbox_;  // before commands_: its callback fills the inbox
+  SeatTable seat_table_{seats_, int64_t{transport::kCommandLeaseMs} * 1'000'000};
+  std::unique_ptr<std::atomic<uint64_t>[]> seat_clients_;  // sim thread -> status thread
   transport::Reader<v1::ToolCommand> commands_;
   transport::Writer<v1::Feedback> feedback_writer_;
   transport::Writer<v1::SessionStatus> status_writer_;

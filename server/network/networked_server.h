@@ -11,10 +11,12 @@
 //  * Cyclone's listener thread decodes ToolCommands into the Reader's latest-value slot; it does
 //    nothing else (no writes from listener callbacks);
 //  * the simulation thread wakes at absolute deadlines (clock_nanosleep TIMER_ABSTIME on
-//    CLOCK_MONOTONIC, fixed_rate_schedule.h), takes the newest pose of seat 0 (the tool start
-//    before any command), steps, writes Feedback (with the local contact model of
-//    feedback_model.h) and, every few steps, MeshDeltas. It is the only thread touching the
-//    Simulation. An overrun skips whole missed periods (no catch-up burst) and is counted;
+//    CLOCK_MONOTONIC, fixed_rate_schedule.h), takes the newest pose of every seat (seat_inbox.h;
+//    one seat per tool of the Simulation, a seat without a command within the lease has no tool
+//    in the scene: seat_table.h), steps, writes each present seat's Feedback (with the local
+//    contact model of feedback_model.h) and, every few steps, MeshDeltas. It is the only thread
+//    touching the Simulation. An overrun skips whole missed periods (no catch-up burst) and is
+//    counted;
 //  * the calling thread waits for SIGINT/SIGTERM with sigtimedwait (no handler, so nothing runs in
 //    signal context), logs a status line and writes SessionStatus every second, and ends the run.
 // The caller must have blocked `signals` in every thread (pthread_sigmask before any thread, DDS's
@@ -49,6 +51,14 @@ struct FinalMesh {
   std::vector<double> positions;
 };
 
+struct SeatSummary {
+  uint32_t seat = 0;
+  uint64_t commands = 0;  // valid ToolCommands delivered for the seat
+  uint64_t joins = 0, leaves = 0, driver_changes = 0;
+  uint64_t present_steps = 0;
+  uint64_t last_command_seq = 0;
+};
+
 struct NetworkedServerSummary {
   uint64_t steps = 0;
   double elapsed_s = 0;
@@ -61,8 +71,9 @@ struct NetworkedServerSummary {
   uint64_t periods = 0;
   double period_s = 0;
   double schedule_elapsed_s = 0;   // schedule start -> end of the last step
-  uint64_t commands_received = 0;  // valid ToolCommands of seat 0
-  uint64_t last_command_seq = 0;   // newest one a step used
+  uint64_t commands_received = 0;  // valid ToolCommands, all seats
+  uint64_t last_command_seq = 0;   // seat 0's newest one a step used
+  std::vector<SeatSummary> seats;  // one per tool of the Simulation
   uint64_t feedback_sent = 0;
   uint64_t write_failures = 0;
   uint64_t mesh_keyframes_sent = 0, mesh_deltas_sent = 0;
@@ -80,8 +91,8 @@ struct NetworkedServerSummary {
   bool stopped_by_signal = false;
 };
 
-// Runs until options.duration_s has passed or one of `signals` arrives. Throws on DDS set-up
-// failure.
+// Runs until options.duration_s has passed or one of `signals` arrives; seats 0 ..
+// sim.tool_count() - 1. Throws on DDS set-up failure.
 NetworkedServerSummary run_networked(loop::Simulation& sim, const v1::Scene& scene,
                                      const NetworkedServerOptions& options,
                                      const sigset_t& signals);

@@ -13,6 +13,7 @@ hvss_add_test(NAME transport_test
   SOURCES
     dds_exchange_test.cc
     latency_test.cc
+    seat_ownership_test.cc
   # Cyclone directly too: one test writes an envelope the transport's own writer refuses.
   LIBS hvss_transport hvss_envelope_idl CycloneDDS::ddsc
   LABELS integration

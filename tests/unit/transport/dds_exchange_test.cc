@@ -272,6 +272,9 @@ TEST_F(TransportTest, BadEnvelopesAreDroppedAndCounted) {
     dds_qset_partition1(q, session.c_str());
     const dds_entity_t pub = dds_create_publisher(pp, q, nullptr);
     dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+    // ToolCommand's ownership and liveliness (topics.h): a writer without them does not match.
+    dds_qset_ownership(q, DDS_OWNERSHIP_EXCLUSIVE);
+    dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_TOPIC, DDS_MSECS(kCommandLeaseMs));
     const dds_entity_t topic =
         dds_create_topic(pp, &hvss_Envelope_desc,
                          std::string(kind_info(Kind::kToolCommand).topic).c_str(), q, nullptr);
