@@ -12,6 +12,7 @@ function(hvss_add_test)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${T_NAME} PRIVATE ${CMAKE_SOURCE_DIR})  # tests/support/*.h
   target_compile_definitions(${T_NAME} PRIVATE
     HVSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     HVSS_SHARED_DIR="${HVSS_SHARED_DIR}"

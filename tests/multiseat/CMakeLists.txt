@@ -1,0 +1,5 @@
+# Multi-seat sessions (issue #7) with the real binaries on real DDS: seats, liveliness, takeover,
+# session isolation (seats_test.cc), observers and late joiners.
+hvss_add_test(NAME multiseat_test SOURCES seats_test.cc
+  LIBS nlohmann_json::nlohmann_json TIMEOUT 90 LABELS multiseat)
+add_dependencies(multiseat_test hvss-server hvss-client)
