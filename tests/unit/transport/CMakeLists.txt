@@ -26,5 +26,6 @@ hvss_add_test(NAME network_logic_test
     feedback_model_test.cc
     fixed_rate_schedule_test.cc
     mesh_receiver_test.cc
+    seat_table_test.cc
   LIBS hvss_server_network hvss_client_network
   LABELS unit)
