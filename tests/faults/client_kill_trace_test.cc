@@ -16,7 +16,7 @@
 namespace {
 
 using namespace std::chrono_literals;
-using hvss::testing::ChildProcess;
+using hvss::testing::Child;
 using hvss::testing::FaultTest;
 using hvss::testing::TraceWatch;
 
@@ -32,7 +32,7 @@ int run_tool(const std::string& args, const std::filesystem::path& log) {
 TEST_F(ClientKill, TraceReadsBackToTheLastFlush) {
   const auto file = dir_ / "killed.trace";
   // No server: the local floor model, so the trace has force in it too.
-  ChildProcess client(
+  Child client(
       "hvss-client",
       {"--device", "sim", "--local-model", "floor", "--duration", "120", "--trace", file.string()},
       dir_ / "client.log");
@@ -59,14 +59,14 @@ TEST_F(ClientKill, TraceReadsBackToTheLastFlush) {
 
   const auto log = dir_ / "tool.log";
   const int check = run_tool("check " + file.string(), log);
-  EXPECT_EQ(check, t.damage() ? 1 : 0) << hvss::testing::read_text(log);
+  EXPECT_EQ(check, t.damage() ? 1 : 0) << hvss::testing::Child::read_text(log);
   if (t.damage()) {
-    EXPECT_NE(hvss::testing::read_text(log).find("at byte " + std::to_string(t.valid_bytes())),
+    EXPECT_NE(hvss::testing::Child::read_text(log).find("at byte " + std::to_string(t.valid_bytes())),
               std::string::npos)
-        << hvss::testing::read_text(log);
+        << hvss::testing::Child::read_text(log);
   }
   ASSERT_EQ(run_tool("csv " + file.string() + " -o " + (dir_ / "killed.csv").string(), log), 0)
-      << hvss::testing::read_text(log);
+      << hvss::testing::Child::read_text(log);
   const auto replay = hvss::device::load_replay_trace(file);
   EXPECT_EQ(replay.time.size(), t.rows());
   const auto from_csv = hvss::device::load_replay_trace(dir_ / "killed.csv");

@@ -6,7 +6,6 @@
 // deploy/cyclonedds/loopback.xml (lossy_config()).
 
 #include "tests/support/child_process.h"
-#include "tests/support/json_file.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -53,7 +52,7 @@ class FaultTest : public ::testing::Test {
   // Cyclone's own transmit-loss injection: `per_mille` of the packets this process sends are
   // dropped (Internal/Test/XmitLossiness). Returns the CYCLONEDDS_URI value naming it.
   std::string lossy_config(int per_mille) const {
-    const auto base = read_text(std::string(HVSS_SOURCE_DIR) + "/deploy/cyclonedds/loopback.xml");
+    const auto base = Child::read_text(std::string(HVSS_SOURCE_DIR) + "/deploy/cyclonedds/loopback.xml");
     const auto end = base.find("</Domain>");
     EXPECT_NE(end, std::string::npos) << "loopback.xml changed shape";
     EXPECT_NE(base.find("<NetworkInterface name=\"lo\"/>"), std::string::npos);

@@ -17,7 +17,7 @@
 namespace {
 
 using namespace std::chrono_literals;
-using hvss::testing::ChildProcess;
+using hvss::testing::Child;
 using hvss::testing::FaultTest;
 using hvss::testing::read_json;
 
@@ -42,9 +42,9 @@ TEST_P(LossyNetwork, NoNanAndTheMeshConvergesToTheServers) {
         (dir_ / "client.json").string()})
     cargs.push_back(a);
   // Only the server is lossy: every packet it sends (data, heartbeats, discovery) may be lost.
-  ChildProcess server("hvss-server", sargs, dir_ / "server.log",
+  Child server("hvss-server", sargs, dir_ / "server.log",
                       {{"CYCLONEDDS_URI", lossy_config(per_mille)}});
-  ChildProcess client("hvss-client", cargs, dir_ / "client.log");
+  Child client("hvss-client", cargs, dir_ / "client.log");
   ASSERT_TRUE(server.started() && client.started());
   const auto server_code = server.wait(120s);
   ASSERT_TRUE(server_code.has_value()) << server.log();

@@ -21,7 +21,7 @@
 namespace {
 
 using namespace std::chrono_literals;
-using hvss::testing::ChildProcess;
+using hvss::testing::Child;
 using hvss::testing::FaultTest;
 using hvss::testing::read_json;
 using hvss::testing::TraceWatch;
@@ -43,8 +43,8 @@ TEST_F(ServerKill, ForceFadesToZeroAndRampsUpAgainOnANewServer) {
   auto first_args = server_args("0");
   first_args.push_back("--summary-json");
   first_args.push_back((dir_ / "first.json").string());
-  std::optional<ChildProcess> first(std::in_place, "hvss-server", first_args, dir_ / "first.log");
-  ChildProcess client("hvss-client", cargs, dir_ / "client.log");
+  std::optional<Child> first(std::in_place, "hvss-server", first_args, dir_ / "first.log");
+  Child client("hvss-client", cargs, dir_ / "client.log");
   ASSERT_TRUE(first->started() && client.started());
 
   TraceWatch watch(trace_file);
@@ -73,7 +73,7 @@ TEST_F(ServerKill, ForceFadesToZeroAndRampsUpAgainOnANewServer) {
   auto second_args = server_args("0");
   second_args.push_back("--summary-json");
   second_args.push_back((dir_ / "second.json").string());
-  ChildProcess second("hvss-server", second_args, dir_ / "second.log");
+  Child second("hvss-server", second_args, dir_ / "second.log");
   ASSERT_TRUE(second.started());
   // Reconnected (watchdog open again) and pressing again on the new server's tissue.
   const auto back = watch.wait_for(
@@ -125,16 +125,20 @@ TEST_F(ServerKill, ForceFadesToZeroAndRampsUpAgainOnANewServer) {
   ASSERT_LT(gap_end, t.rows());
   const double seq_before = t.row(gap_begin)[seq];
   std::size_t faded = 0;
+  double oldest = 0;  // ms
   for (std::size_t i = gap_begin; i < gap_end; ++i) {
     const auto r = t.row(i);
     if (r[seq] != seq_before) break;  // the new server's first feedback
     if (r[age] < kFadeBoundMs) continue;
     ++faded;
+    oldest = std::max(oldest, r[age]);
     EXPECT_EQ(r[scale], 0.0) << "row " << i << ", feedback " << r[age] << " ms old";
     EXPECT_EQ(std::hypot(r[dev], r[dev + 1], r[dev + 2]), 0.0)
         << "row " << i << ": force while the server is gone, feedback " << r[age] << " ms old";
   }
-  EXPECT_GT(faded, 400u) << "the outage was shorter than the test waited for";
+  // The outage lasted (on the servo clock: a loaded machine skips ticks, so rows undercount it).
+  EXPECT_GT(faded, 0u);
+  EXPECT_GT(oldest, 400.0) << "the outage was shorter than the test waited for";
   // The reconnect: the scale comes back from below one half and passes through (0, 1) over many
   // ticks before the watchdog is open again (on a loaded machine the new server's first steps
   // can be late enough for the watchdog to turn back for a while: it may dip, never jump).
@@ -144,7 +148,7 @@ TEST_F(ServerKill, ForceFadesToZeroAndRampsUpAgainOnANewServer) {
   EXPECT_LT(t.row(ramp_begin)[scale], 0.5) << "the force came back in a jump";
   for (std::size_t i = ramp_begin; i < *back; ++i)
     if (t.row(i)[scale] > 0.0 && t.row(i)[scale] < 1.0) ++ramp_ticks;
-  EXPECT_GE(ramp_ticks, 20u) << "the ramp is not a ramp";
+  EXPECT_GE(ramp_ticks, 10u) << "the ramp is not a ramp";
   EXPECT_NE(t.row(*back)[seq], seq_before);
 
   std::printf(

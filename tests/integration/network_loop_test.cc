@@ -7,7 +7,6 @@
 // programs' embedded loopback-only configuration (common/transport/dds_config.h).
 
 #include "tests/support/child_process.h"
-#include "tests/support/json_file.h"
 #include "tests/support/mesh_compare.h"
 
 #include <gtest/gtest.h>
@@ -29,13 +28,11 @@
 namespace {
 
 namespace fs = std::filesystem;
+using hvss::testing::Child;
+using hvss::testing::read_json;
 using namespace std::chrono_literals;
 
 const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";
-
-using Child = hvss::testing::ChildProcess;
-
-using hvss::testing::read_json;
 
 class NetworkLoop : public testing::Test {
  protected:

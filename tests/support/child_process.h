@@ -1,40 +1,96 @@
 #pragma once
-// A child process for the tests that run the real programs (integration, faults): started with
-// posix_spawn, stdout and stderr in a log file, optional extra environment variables, killed
-// (SIGKILL) and reaped if still running when the object goes. Tests that talk DDS remove
-// CYCLONEDDS_URI from their own environment first, so a child without extra variables uses the
-// programs' embedded loopback-only configuration (common/transport/dds_config.h).
+// A program of the build (HVSS_BIN_DIR) run as a child process for the tests that start the real
+// binaries (integration, multiseat, faults, ...): stdout and stderr go to a log file, and a child
+// still running when the object goes is killed (SIGKILL) and reaped, so no test leaves a process.
+// Extra environment variables (e.g. a CYCLONEDDS_URI naming a lossy loopback config for one child,
+// tests/faults) are added to, and override, the test's own environment for that child only.
 
-#include <sys/types.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include <nlohmann/json.hpp>
+
+extern char** environ;
 
 namespace hvss::testing {
 
-class ChildProcess {
+// A child process with stdout and stderr in `log`; killed (SIGKILL) if still running at the end.
+class Child {
  public:
-  // `program` is a file name in the build's bin directory (HVSS_BIN_DIR). `env` is added to (and
-  // overrides) the test's environment for this child only.
-  ChildProcess(const std::string& program, const std::vector<std::string>& args,
-               const std::filesystem::path& log,
-               const std::map<std::string, std::string>& env = {});
-  ~ChildProcess();
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
+  Child(const std::string& program, const std::vector<std::string>& args,
+        const std::filesystem::path& log, const std::map<std::string, std::string>& env = {})
+      : log_(log) {
+    std::vector<std::string> argv_s{std::string(HVSS_BIN_DIR) + "/" + program};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::vector<std::string> env_s;
+    for (char** e = environ; *e != nullptr; ++e) {
+      const std::string entry(*e);
+      if (!env.contains(entry.substr(0, entry.find('=')))) env_s.push_back(entry);
+    }
+    for (const auto& [name, value] : env) env_s.push_back(name + "=" + value);
+    std::vector<char*> envp;
+    for (auto& e : env_s) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), envp.data());
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) pid_ = -1;
+  }
+  ~Child() {
+    if (pid_ > 0 && !status_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
 
   bool started() const { return pid_ > 0; }
-  pid_t pid() const { return pid_; }
-  void signal(int sig) const;
+  void signal(int sig) const { kill(pid_, sig); }
 
-  // Exit code within `timeout`, or nullopt while still running; killed by a signal: -signal.
-  std::optional<int> wait(std::chrono::milliseconds timeout);
+  // Exit code within `timeout`, or nullopt (still running, or killed by a signal: -signal).
+  std::optional<int> wait(std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (!status_) {
+      int st = 0;
+      if (waitpid(pid_, &st, WNOHANG) == pid_) {
+        status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
+        break;
+      }
+      if (std::chrono::steady_clock::now() > end) return std::nullopt;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return status_;
+  }
 
-  std::string log() const;
+  std::string log() const { return read_text(log_); }
+
+  // The whole file as text ("" when it cannot be read).
+  static std::string read_text(const std::filesystem::path& file) {
+    std::ifstream in(file);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
 
  private:
   std::filesystem::path log_;
@@ -42,7 +98,10 @@ class ChildProcess {
   std::optional<int> status_;
 };
 
-// The whole file as text ("" when it cannot be read).
-std::string read_text(const std::filesystem::path& file);
+inline nlohmann::json read_json(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) return nullptr;
+  return nlohmann::json::parse(in, nullptr, false);
+}
 
 }  // namespace hvss::testing

@@ -13,6 +13,7 @@ hvss_add_test(NAME transport_test
   SOURCES
     dds_exchange_test.cc
     latency_test.cc
+    seat_ownership_test.cc
   # Cyclone directly too: one test writes an envelope the transport's own writer refuses.
   LIBS hvss_transport hvss_envelope_idl CycloneDDS::ddsc
   LABELS integration
@@ -25,5 +26,6 @@ hvss_add_test(NAME network_logic_test
     feedback_model_test.cc
     fixed_rate_schedule_test.cc
     mesh_receiver_test.cc
+    seat_table_test.cc
   LIBS hvss_server_network hvss_client_network
   LABELS unit)
