@@ -1,8 +1,6 @@
 # hvss_add_test(NAME <target> SOURCES <files...> LIBS <libs...> LABELS <labels...>)
 # One GoogleTest executable; every test case is registered with CTest carrying the given labels
-# (unit, integration, stability, fuzz, faults, multiseat, security, hosts). A second label
-# `threads` marks unit tests that run several threads (handover structures, writer threads, the
-# client program): the TSan preset runs those plus integration and faults (docs/RELIABILITY.md).
+# (unit, integration, stability, fuzz, faults, multiseat, security, hosts).
 include(GoogleTest)
 function(hvss_add_test)
   cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})

@@ -3,8 +3,8 @@
 # (docs/RELIABILITY.md has each stage's measured time on a 2-core machine):
 #   release  the whole suite, Release build (preset default)
 #   asan     the whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (preset asan)
-#   tsan     the threaded tests under ThreadSanitizer (preset tsan: labels threads, integration,
-#            faults; the rest is single-threaded and gains nothing from TSan)
+#   tsan     the threaded tests under ThreadSanitizer (preset tsan: the test executables its build
+#            preset lists; the rest is single-threaded and gains nothing from TSan)
 #   fuzz     the libFuzzer targets (clang, preset fuzz), each for HVSS_FUZZ_SECONDS (60 s)
 # HVSS_TEST_STAGES selects stages (default "release asan tsan fuzz").
 set -euo pipefail

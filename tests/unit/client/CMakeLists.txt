@@ -12,7 +12,7 @@ hvss_add_test(NAME client_test
     servo_loop_test.cc
     client_app_test.cc
   LIBS hvss_client nlohmann_json::nlohmann_json Threads::Threads
-  LABELS unit threads)
+  LABELS unit)
 add_dependencies(client_test hvss-client)
 
 # Separate executable: it links tests/support/counting_new.cc, which replaces the global operator new to count allocations in the tick.

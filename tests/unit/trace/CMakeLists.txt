@@ -4,5 +4,5 @@
 hvss_add_test(NAME trace_test
   SOURCES trace_file_test.cc trace_writer_flush_test.cc hvss_trace_cli_test.cc
   LIBS hvss_trace hvss_client
-  LABELS unit threads)
+  LABELS unit)
 add_dependencies(trace_test hvss-trace)
