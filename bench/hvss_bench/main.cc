@@ -1,8 +1,10 @@
 // hvss-bench: the project's experiments, one subcommand each.
 //   table3   the paper's Table III (force variance per method, map, smooth; penetration)
 //   latency  issue #5: the closed loop under one-way delay x jitter x loss, three client strategies
+//   stability issue #6: where each method fails (stiffness x time step x tool speed), Table I
 
 #include "bench/hvss_bench/latency_sweep.h"
+#include "bench/hvss_bench/stability.h"
 #include "bench/hvss_bench/table3.h"
 #include "common/cli/command_line.h"
 #include "server/scene/method_names.h"
@@ -82,6 +84,37 @@ int main(int argc, char** argv) {
   latency->add_option("--csv", csv_file, "Also write the table as CSV to this file");
   latency->fallthrough();
 
+  hvss::bench::StabilitySpec stab;
+  std::vector<double> verlet_dts, implicit_dts{0.004, 0.001};
+  std::string stability_csv;
+  int stability_jobs = 1;
+  auto* stability = app.add_subcommand(
+      "stability",
+      "Where each method fails: contact stiffness x integrator/time step x tool speed on "
+      "press_tumour, the server's guard off (bench/hvss_bench/stability.h)");
+  stability->add_option("--scene", scene_file, "Scene file")->capture_default_str();
+  stability->add_option("--methods", stab.methods, "penalty, contact_surface, insert_spring, paper")
+      ->check(CLI::IsMember({"penalty", "contact_surface", "insert_spring", "paper"}))
+      ->capture_default_str();
+  stability->add_option("--stiffness", stab.stiffness_scales, "Contact stiffness scales")
+      ->check(CLI::Range(1e-3, 1e4))
+      ->capture_default_str();
+  stability->add_option("--implicit-dt", implicit_dts, "Implicit Euler tissue steps, s")
+      ->check(CLI::Range(1e-6, 0.1))
+      ->capture_default_str();
+  stability->add_option("--verlet-dt", verlet_dts, "Verlet tissue steps, s (default none: see stability.h)")
+      ->check(CLI::Range(0.0, 0.1))
+      ->capture_default_str();
+  stability->add_option("--speeds", stab.speeds, "Tool speed factors (the path run faster)")
+      ->check(CLI::Range(0.1, 20.0))
+      ->capture_default_str();
+  stability->add_option("--jobs", stability_jobs, "Runs in parallel (threads)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  stability->add_flag("--json", json, "Print one JSON object {\"runs\":[...]}");
+  stability->add_option("--csv", stability_csv, "Also write the runs as CSV to this file");
+  stability->fallthrough();
+
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   try {
     if (*table3) {
@@ -100,6 +133,19 @@ int main(int argc, char** argv) {
       if (!csv_file.empty()) hvss::bench::write_csv(csv_file, runs);
       std::cout << (json ? hvss::bench::to_json(runs).dump() + "\n"
                          : hvss::bench::format_table(runs));
+    }
+    if (*stability) {
+      const auto scene = hvss::scene::load_scene(scene_file);
+      stab.steps.clear();
+      for (double dt : implicit_dts) stab.steps.emplace_back(hvss::v1::IMPLICIT_EULER, dt);
+      for (double dt : verlet_dts) {
+        if (dt > 0) stab.steps.emplace_back(hvss::v1::VERLET, dt);
+      }
+      const auto runs = hvss::bench::run_stability_sweep(scene, hvss::bench::stability_cases(stab),
+                                                         stability_jobs);
+      if (!stability_csv.empty()) hvss::bench::write_stability_csv(stability_csv, runs);
+      std::cout << (json ? hvss::bench::to_json(runs).dump() + "\n"
+                         : hvss::bench::format_stability(runs));
     }
     return 0;
   } catch (const std::exception& e) {

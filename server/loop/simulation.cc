@@ -81,12 +81,8 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
     if (tool.present) tool.deformation->apply(tool.frame, tissue_.model, loads_);
   }
   loads_.commit(tissue_.model);
-  const double dt = period_ / substeps_;
   int cg_iterations = 0;
-  for (int s = 0; s < substeps_; ++s) {
-    tissue_.model.step(dt);
-    cg_iterations += tissue_.model.last_step_stats().cg_iterations;
-  }
+  const StepHealth health = advance_tissue(cg_iterations);
   for (Tool& tool : tools_) {
     if (tool.present) tool.deformation->after_tissue_step(tool.frame, tissue_.model);
   }
@@ -102,6 +98,7 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
     r.time = time();
     r.cg_iterations = cg_iterations;
     r.finite = tissue_finite;
+    r.health = health;
     if (!tool.present) continue;
     // What the user sees: how deep the tool still is in the tissue after this step's deformation
     // (Table I's "penetration"), not the depth the preprocessing found before it.
@@ -111,11 +108,54 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
     // Force-feedback step (Sec. II-C). A non-finite force never leaves the server.
     r.force = tool.force->tool_force(tool.frame, tissue_.model);
     r.finite = tissue_finite && r.force.allFinite();
-    if (!r.force.allFinite()) r.force.setZero();
+    if (!r.force.allFinite() || health == StepHealth::kRestored) r.force.setZero();
+    if (limits_.enabled && r.force.norm() > limits_.max_tool_force) {
+      r.force *= limits_.max_tool_force / r.force.norm();
+      r.force_limited = true;
+    }
     r.tool_stiffness = tool.force->tool_stiffness();
     if (r.tool_stiffness && !r.tool_stiffness->allFinite()) r.tool_stiffness.reset();
     tool.previous = r.tool;
   }
+}
+
+void Simulation::run_substeps(int count, double dt, int& cg_iterations) {
+  for (int s = 0; s < count; ++s) {
+    tissue_.model.step(dt);
+    cg_iterations += tissue_.model.last_step_stats().cg_iterations;
+  }
+}
+
+StepHealth Simulation::advance_tissue(int& cg_iterations) {
+  const double dt = period_ / substeps_;
+  if (!limits_.enabled) {
+    run_substeps(substeps_, dt, cg_iterations);
+    return StepHealth::kOk;
+  }
+  snapshot_.take(tissue_.model);
+  run_substeps(substeps_, dt, cg_iterations);
+  if (within_limits(tissue_.model, limits_)) return StepHealth::kOk;
+
+  // Left the stable region: undo, and retry the same loads with a finer step.
+  const int n = std::max(2, limits_.subdivision);
+  snapshot_.restore(tissue_.model, false);
+  run_substeps(substeps_ * n, dt / n, cg_iterations);
+  StepHealth health = StepHealth::kSubdivided;
+  if (!within_limits(tissue_.model, limits_)) {
+    snapshot_.restore(tissue_.model, true);
+    health = StepHealth::kRestored;
+  }
+  if (time() - last_warning_time_ >= 1.0) {  // at most one warning per simulated second
+    last_warning_time_ = time();
+    spdlog::warn(
+        "t={:.3f}s: the tissue left the stable region (a node faster than {} m/s or not finite): "
+        "{}",
+        time(), limits_.max_node_speed,
+        health == StepHealth::kSubdivided
+            ? fmt::format("step retried with {}x finer sub-steps", n)
+            : std::string("the step was undone (tissue restored at rest, force zero)"));
+  }
+  return health;
 }
 
 }  // namespace hvss::loop

@@ -7,6 +7,7 @@
 #include "hvss/v1/scene.pb.h"
 #include "server/collision/preprocessing.h"
 #include "server/deformation/deformation_method.h"
+#include "server/loop/stability_guard.h"
 #include "server/response/force_method.h"
 #include "server/scene/tissue_scene.h"
 
@@ -32,6 +33,10 @@ struct StepResult {
   // The force method's local stiffness -dF/dx at this step (ForceMethod::tool_stiffness; N/m),
   // when it has one: the client's local contact model uses it (network/feedback_model.h).
   std::optional<Eigen::Matrix3d> tool_stiffness;
+  // Whether the step left the stable region and how it was handled (stability_guard.h); the same
+  // for every tool of the step.
+  StepHealth health = StepHealth::kOk;
+  bool force_limited = false;  // the force was above StabilityLimits::max_tool_force and scaled
 };
 
 // One tool's target for a step. An absent tool (a seat no client drives) is out of the scene:
@@ -58,6 +63,11 @@ class Simulation {
   // One-tool convenience: tool 0 at `tool_target` (the others absent).
   StepResult step(const Eigen::Vector3d& tool_target);
 
+  // The running system's response to leaving the stable region (stability_guard.h); on by
+  // default, off for the stability maps that chart where the bare methods fail.
+  void set_stability_limits(const StabilityLimits& limits) { limits_ = limits; }
+  const StabilityLimits& stability_limits() const { return limits_; }
+
   int tool_count() const { return static_cast<int>(tools_.size()); }
   double period() const { return period_; }
   double time() const { return static_cast<double>(steps_) * period_; }
@@ -74,6 +84,9 @@ class Simulation {
     deformation::ContactFrame frame;
   };
   Tool make_tool() const;
+  // The tissue sub-steps of one server step, guarded (stability_guard.h).
+  StepHealth advance_tissue(int& cg_iterations);
+  void run_substeps(int count, double dt, int& cg_iterations);
 
   v1::Methods methods_;
   scene::TissueScene tissue_;
@@ -83,6 +96,9 @@ class Simulation {
   double period_ = 0;
   int substeps_ = 1;
   long steps_ = 0;
+  StabilityLimits limits_;
+  TissueSnapshot snapshot_;
+  double last_warning_time_ = -1e9;
   std::vector<ToolTarget> one_target_;  // step(Vector3d)'s scratch
   std::vector<StepResult> one_result_;
 };
