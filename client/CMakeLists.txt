@@ -35,11 +35,28 @@ if(HVSS_WITH_OPENHAPTICS)
 endif()
 target_compile_definitions(hvss_client PRIVATE HVSS_WITH_OPENHAPTICS=${_hvss_openhaptics})
 
-add_library(hvss_client_network STATIC network/client_network.cc network/mesh_receiver.cc)
+add_library(hvss_client_network STATIC network/client_network.cc network/mesh_json.cc
+  network/mesh_receiver.cc)
 target_include_directories(hvss_client_network PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hvss_client_network PUBLIC hvss_client hvss_transport Threads::Threads)
+target_link_libraries(hvss_client_network PUBLIC hvss_client hvss_transport Threads::Threads
+  nlohmann_json::nlohmann_json)
 
 add_executable(hvss-client app/main.cc)
 # hvss_loop: the press_tumour path of a scene file (server/loop/press_path.h) for --server runs.
 target_link_libraries(hvss-client PRIVATE hvss_client hvss_client_network hvss_loop hvss_cli
                       nlohmann_json::nlohmann_json)
+
+# hvss-observe (issue #7): follows a session with no device; ParaView series and PNG snapshots.
+add_library(hvss_observe STATIC
+  observe/observer.cc
+  observe/pvd_series.cc
+  observe/scene_topology.cc
+  observe/snapshot_renderer.cc)
+target_include_directories(hvss_observe PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hvss_observe PUBLIC hvss_client_network hvss_scene hvss_mesh hvss_transport
+                      spdlog::spdlog)
+set_source_files_properties(observe/snapshot_renderer.cc PROPERTIES COMPILE_DEFINITIONS
+  "HVSS_RENDER_SNAPSHOT_SCRIPT=\"${PROJECT_SOURCE_DIR}/bench/plots/render_snapshot.py\"")
+
+add_executable(hvss-observe app/observe_main.cc)
+target_link_libraries(hvss-observe PRIVATE hvss_observe hvss_cli nlohmann_json::nlohmann_json)

@@ -22,11 +22,14 @@
 #include "client/device/make_device.h"
 #include "client/device/replay_device.h"
 #include "client/network/client_network.h"
+#include "client/network/mesh_json.h"
 #include "client/network/mesh_receiver.h"
 #include "client/render/local_contact_model.h"
 #include "client/servo/servo_loop.h"
 #include "client/servo/trace_writer.h"
 #include "common/cli/command_line.h"
+#include "common/cli/signal_stop.h"
+#include "common/transport/security_config.h"
 #include "server/loop/press_path.h"
 #include "server/scene/scene_loader.h"
 #include "server/scene/scene_meshes.h"
@@ -74,36 +77,6 @@ hvss::loop::Trajectory scene_path(const std::string& scene_file) {
   return hvss::loop::press_tumour_path(hvss::scene::build_tissue_scene(scene, meshes));
 }
 
-// Turns SIGINT/SIGTERM into `stop` without a signal handler: the signals are blocked in every
-// thread (the mask is set before any other thread exists) and this thread takes them with
-// sigtimedwait, so nothing runs in signal context and nothing needs a global.
-class SignalStop {
- public:
-  explicit SignalStop(std::atomic<bool>& stop) {
-    sigemptyset(&set_);
-    sigaddset(&set_, SIGINT);
-    sigaddset(&set_, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &set_, nullptr);
-    thread_ = std::thread([this, &stop] {
-      const timespec poll{0, 100'000'000};  // how often `done_` is looked at
-      while (!done_.load(std::memory_order_relaxed)) {
-        if (sigtimedwait(&set_, nullptr, &poll) > 0) stop.store(true, std::memory_order_relaxed);
-      }
-    });
-  }
-  ~SignalStop() {
-    done_.store(true, std::memory_order_relaxed);
-    thread_.join();
-  }
-  SignalStop(const SignalStop&) = delete;
-  SignalStop& operator=(const SignalStop&) = delete;
-
- private:
-  sigset_t set_{};
-  std::atomic<bool> done_{false};
-  std::thread thread_;
-};
-
 struct NetworkStopper {
   hvss::client::ClientNetwork* network;
   ~NetworkStopper() {
@@ -117,35 +90,6 @@ void write_json(const std::string& file, const nlohmann::json& j) {
   out << j.dump(2) << '\n';
 }
 
-nlohmann::json counts_json(const std::array<uint64_t, hvss::client::kMeshResultCount>& counts) {
-  nlohmann::json j = nlohmann::json::object();
-  for (std::size_t r = 1; r < counts.size(); ++r) {
-    j[hvss::client::to_string(static_cast<hvss::client::MeshResult>(r))] = counts[r];
-  }
-  return j;
-}
-
-nlohmann::json mesh_stats_json(const hvss::client::MeshSubscriberSnapshot& m, bool final_step) {
-  nlohmann::json objects = nlohmann::json::array();
-  for (const auto& o : m.meshes) {
-    objects.push_back({{"id", o.object_id},
-                       {"name", o.object},
-                       {"step", o.step},
-                       {"in_sync", o.in_sync},
-                       {"vertices", o.vertex_count}});
-  }
-  return {{"keyframes_applied", m.stats.keyframes_applied},
-          {"deltas_applied", m.stats.deltas_applied},
-          {"resyncs", m.stats.resyncs},
-          {"keyframes_rejected", counts_json(m.stats.keyframes_rejected)},
-          {"deltas_rejected", counts_json(m.stats.deltas_rejected)},
-          {"transport_dropped",
-           {{"MeshKeyframe", m.keyframe_drops.total()}, {"MeshDelta", m.delta_drops.total()}}},
-          {"server_step", m.server_step},
-          {"at_final_step", final_step},
-          {"objects", objects}};
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -156,7 +100,7 @@ int main(int argc, char** argv) {
   std::string local_model = "none";
   double duration = 5.0;
   bool virtual_clock = false, no_map = false, server = false;
-  std::string scene_file, mesh_out;
+  std::string scene_file, mesh_out, security_dir;
   hvss::client::ClientNetworkOptions net;
   double wait_server = 10.0, mesh_wait = 5.0;
   bool mesh = false, no_guard = false;
@@ -196,6 +140,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-guard", no_guard,
                "Networked: no feedback watchdog and passivity guard (issue #5; on by default "
                "with --server)");
+  app.add_option("--security", security_dir,
+                 "Networked: DDS Security with this folder's certificates and signed documents "
+                 "(docs/SECURITY.md)");
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   if (!mesh_out.empty()) mesh = true;
@@ -214,7 +161,7 @@ int main(int argc, char** argv) {
   }
 
   std::atomic<bool> stop{false};
-  const SignalStop signal_stop(stop);  // first: before any DDS or writer thread exists
+  const hvss::cli::SignalStop signal_stop(stop);  // first: before any DDS or writer thread exists
 
   try {
     hvss::servo::ServoConfig config;
@@ -240,6 +187,8 @@ int main(int argc, char** argv) {
     }
     auto device = hvss::device::make_device(device_name, device_options);
 
+    if (!security_dir.empty())
+      net.dds.extra_xml = hvss::transport::security_config_xml(security_dir);
     std::unique_ptr<hvss::client::ClientNetwork> network;
     std::unique_ptr<hvss::client::MeshSubscriber> meshes;
     if (server) {
@@ -314,7 +263,7 @@ int main(int argc, char** argv) {
           !mesh_out.empty() &&
           meshes->wait_for_final_step(std::chrono::milliseconds(std::llround(mesh_wait * 1e3)));
       const auto m = meshes->snapshot();
-      mesh_json = mesh_stats_json(m, final_step);
+      mesh_json = hvss::client::mesh_stats_json(m, final_step);
       spdlog::info(
           "mesh: {} keyframes and {} deltas applied, {} deltas rejected, {} resyncs, server step "
           "{}{}",
@@ -322,17 +271,7 @@ int main(int argc, char** argv) {
           m.stats.resyncs, m.server_step, final_step ? " (final)" : "");
       if (!mesh_out.empty()) {
         if (!final_step) spdlog::warn("mesh: the server's final mesh step was not reached");
-        nlohmann::json objects = nlohmann::json::array();
-        for (const auto& o : m.meshes) {
-          objects.push_back({{"id", o.object_id},
-                             {"name", o.object},
-                             {"step", o.step},
-                             {"in_sync", o.in_sync},
-                             {"positions", o.positions}});
-        }
-        write_json(
-            mesh_out,
-            {{"at_final_step", final_step}, {"server_step", m.server_step}, {"objects", objects}});
+        write_json(mesh_out, hvss::client::mesh_positions_json(m, final_step));
       }
     }
 
@@ -384,7 +323,8 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
+    spdlog::error("{}", security_dir.empty() ? std::string(e.what())
+                                             : hvss::transport::security_refusal(e.what()));
     return 1;
   }
 }

@@ -18,6 +18,7 @@
 #include "client/servo/servo_messages.h"
 #include "common/concurrency/spsc_ring.h"
 #include "common/concurrency/triple_buffer.h"
+#include "common/transport/dds_config.h"
 
 #include <array>
 #include <atomic>
@@ -39,6 +40,7 @@ struct ClientNetworkOptions {
   std::string session = "hvss";
   uint32_t seat = 0;
   std::size_t ring_capacity = 256;  // commands; 256 ms of servo ticks
+  transport::DdsConfigOptions dds;  // e.g. the --security fragment (security_config.h)
 };
 
 struct ClientNetworkStats {

@@ -117,6 +117,8 @@ struct MeshSubscriber::Impl {
     const std::lock_guard lock(mu);
     state = s.msg.state();
     server_step = s.msg.server_step();
+    server_rate_hz = s.msg.server_rate_hz();
+    scene = s.msg.scene();
     objects.assign(s.msg.objects().begin(), s.msg.objects().end());
     cv.notify_all();
   }
@@ -137,6 +139,8 @@ struct MeshSubscriber::Impl {
   MeshReceiver receiver;
   std::optional<hvss::v1::SessionState> state;
   uint64_t server_step = 0;
+  double server_rate_hz = 0;
+  std::string scene;
   std::vector<std::string> objects;
   // Last: destroyed first, so no callback runs into the members above.
   std::optional<transport::Reader<hvss::v1::MeshKeyframe>> keyframes;
@@ -177,6 +181,8 @@ MeshSubscriberSnapshot MeshSubscriber::snapshot() const {
   s.meshes.assign(impl_->receiver.meshes().begin(), impl_->receiver.meshes().end());
   s.server_state = impl_->state;
   s.server_step = impl_->server_step;
+  s.server_rate_hz = impl_->server_rate_hz;
+  s.scene = impl_->scene;
   return s;
 }
 

@@ -1,3 +1,3 @@
-add_library(hvss_cli command_line.cc)
+add_library(hvss_cli command_line.cc signal_stop.cc)
 target_include_directories(hvss_cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hvss_cli PUBLIC CLI11::CLI11 hvss_log)
+target_link_libraries(hvss_cli PUBLIC CLI11::CLI11 hvss_log Threads::Threads)

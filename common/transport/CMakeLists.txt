@@ -6,8 +6,20 @@ add_library(hvss_transport
   mesh_codec.cc
   participant.cc
   raw_endpoint.cc
+  security_config.cc
   topics.cc)
 target_include_directories(hvss_transport PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hvss_transport
   PUBLIC hvss_proto
   PRIVATE hvss_envelope_idl CycloneDDS::ddsc)
+# DDS Security plugins (security_config.h): Debian ships them in libddsc0debian's own folder.
+find_path(HVSS_DDS_SECURITY_PLUGIN_DIR libdds_security_auth.so
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}
+        /usr/local/lib
+  DOC "Folder of Cyclone's libdds_security_{auth,ac,crypto}.so")
+if(NOT HVSS_DDS_SECURITY_PLUGIN_DIR)
+  message(WARNING "Cyclone's DDS Security plugins were not found: --security will say so at run time")
+  set(HVSS_DDS_SECURITY_PLUGIN_DIR "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian")
+endif()
+set_source_files_properties(security_config.cc PROPERTIES
+  COMPILE_DEFINITIONS "HVSS_DDS_SECURITY_PLUGIN_DIR=\"${HVSS_DDS_SECURITY_PLUGIN_DIR}\"")

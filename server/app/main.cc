@@ -6,6 +6,7 @@
 //                         --domain / --session, for --duration s or until SIGINT/SIGTERM
 
 #include "common/cli/command_line.h"
+#include "common/transport/security_config.h"
 #include "server/deformation/make_deformation.h"
 #include "server/loop/offline_run.h"
 #include "server/loop/press_path.h"
@@ -124,7 +125,7 @@ int main(int argc, char** argv) {
   CLI::App app{"hvss-server: the hybrid collision response on a scene (Li, Gu, Zhang et al.)",
                "hvss-server"};
   std::string scene_file, trajectory = "press_tumour", trace_file, summary_file, log_level = "info";
-  std::string deformation, force, final_mesh_file;
+  std::string deformation, force, final_mesh_file, security_dir;
   bool describe_only = false, offline = false;
   hvss::network::NetworkedServerOptions net;
   app.add_option("--scene", scene_file, "Scene file (protobuf text format)")->required();
@@ -155,10 +156,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--final-mesh", final_mesh_file,
                  "Networked: write the exact final positions of every object (JSON) at the end");
+  app.add_option("--security", security_dir,
+                 "Networked: DDS Security with this folder's certificates and signed documents "
+                 "(docs/SECURITY.md)");
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
 
   try {
+    if (!security_dir.empty())
+      net.dds.extra_xml = hvss::transport::security_config_xml(security_dir);
     auto scene = hvss::scene::load_scene(scene_file);
     hvss::scene::override_methods(scene, deformation, force);
     const auto meshes = hvss::scene::load_scene_meshes(scene);
@@ -202,7 +208,8 @@ int main(int argc, char** argv) {
     spdlog::error("{}", e.what());
     return 1;
   } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
+    spdlog::error("{}", security_dir.empty() ? std::string(e.what())
+                                             : hvss::transport::security_refusal(e.what()));
     return 1;
   }
 }

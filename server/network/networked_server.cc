@@ -79,7 +79,7 @@ class Server {
       : sim_(sim),
         scene_(scene),
         options_(options),
-        domain_(options.domain),
+        domain_(options.domain, options.dds),
         participant_(domain_, options.session),
         commands_(participant_, {.seat = kSeat, .on_sample = {}}),
         feedback_writer_(participant_),

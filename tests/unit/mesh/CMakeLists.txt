@@ -8,5 +8,6 @@ hvss_add_test(NAME mesh_test
     sofa_meshes_test.cc
     tetgen_reader_test.cc
     vtk_reader_test.cc
+    vtu_writer_test.cc
   LIBS hvss_mesh
   LABELS unit)

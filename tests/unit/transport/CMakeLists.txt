@@ -4,6 +4,7 @@ hvss_add_test(NAME transport_codec_test
     codec_test.cc
     dds_config_test.cc
     mesh_codec_test.cc
+    security_config_test.cc
   LIBS hvss_transport
   LABELS unit)
 
