@@ -14,6 +14,7 @@ packages=(
   clang-14 libclang-rt-14-dev                    # libFuzzer targets (tests/fuzz)
   python3-matplotlib                             # charts in docs/ (bench/plots)
   iproute2                                       # network namespaces in the tests
+  openssl                                        # test PKI for DDS Security (deploy/security)
 )
 
 missing=()
