@@ -1,2 +1,5 @@
 add_subdirectory(unit)
 add_subdirectory(integration)
+add_subdirectory(multiseat)
+add_subdirectory(security)
+add_subdirectory(hosts)
