@@ -30,6 +30,7 @@ nlohmann::json mesh_stats_json(const MeshSubscriberSnapshot& m, bool at_final_st
           {"transport_dropped",
            {{"MeshKeyframe", m.keyframe_drops.total()}, {"MeshDelta", m.delta_drops.total()}}},
           {"server_step", m.server_step},
+          {"payload_bytes", m.payload_bytes},
           {"at_final_step", at_final_step},
           {"objects", objects}};
 }

@@ -105,16 +105,19 @@ struct MeshSubscriber::Impl {
   // Listener threads (one per reader, possibly different ones): everything below mu.
   void on_keyframe(const transport::Sample<hvss::v1::MeshKeyframe>& s) {
     const std::lock_guard lock(mu);
+    payload_bytes += s.msg.ByteSizeLong();
     receiver.on_keyframe(s.msg);
     cv.notify_all();
   }
   void on_delta(const transport::Sample<hvss::v1::MeshDelta>& s) {
     const std::lock_guard lock(mu);
+    payload_bytes += s.msg.ByteSizeLong();
     receiver.on_delta(s.msg);
     cv.notify_all();
   }
   void on_status(const transport::Sample<hvss::v1::SessionStatus>& s) {
     const std::lock_guard lock(mu);
+    payload_bytes += s.msg.ByteSizeLong();
     state = s.msg.state();
     server_step = s.msg.server_step();
     server_rate_hz = s.msg.server_rate_hz();
@@ -140,6 +143,7 @@ struct MeshSubscriber::Impl {
   std::optional<hvss::v1::SessionState> state;
   uint64_t server_step = 0;
   double server_rate_hz = 0;
+  uint64_t payload_bytes = 0;
   std::string scene;
   std::vector<std::string> objects;
   // Last: destroyed first, so no callback runs into the members above.
@@ -182,6 +186,7 @@ MeshSubscriberSnapshot MeshSubscriber::snapshot() const {
   s.server_state = impl_->state;
   s.server_step = impl_->server_step;
   s.server_rate_hz = impl_->server_rate_hz;
+  s.payload_bytes = impl_->payload_bytes;
   s.scene = impl_->scene;
   return s;
 }

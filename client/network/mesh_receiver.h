@@ -108,7 +108,8 @@ struct MeshSubscriberSnapshot {
   std::optional<hvss::v1::SessionState> server_state;  // latest SessionStatus seen
   uint64_t server_step = 0;                            // its server_step
   double server_rate_hz = 0;                           // its server_rate_hz (step -> time)
-  std::string scene;                                   // its scene name
+  uint64_t payload_bytes = 0;  // protobuf bytes of every valid keyframe, delta and status received
+  std::string scene;           // its scene name
 };
 
 class MeshSubscriber {

@@ -197,11 +197,13 @@ class Observer {
     for (const auto& m : s.meshes) in_sync += m.in_sync ? 1 : 0;
     const double deltas_per_s =
         dt > 0 ? static_cast<double>(s.stats.deltas_applied - b.stats.deltas_applied) / dt : 0.0;
+    const double kbytes_per_s =
+        dt > 0 ? static_cast<double>(s.payload_bytes - b.payload_bytes) / dt * 1e-3 : 0.0;
     spdlog::info(
         "server {} at step {}: {}/{} objects in sync, {} keyframes and {} deltas applied ({:.1f} "
-        "deltas/s), {} rejected, {} resyncs, {} transport drops{}",
+        "deltas/s, {:.1f} kB/s), {} rejected, {} resyncs, {} transport drops{}",
         state_name(s.server_state), s.server_step, in_sync, s.meshes.size(),
-        s.stats.keyframes_applied, s.stats.deltas_applied, deltas_per_s,
+        s.stats.keyframes_applied, s.stats.deltas_applied, deltas_per_s, kbytes_per_s,
         s.stats.deltas_rejected_total(), s.stats.resyncs,
         s.keyframe_drops.total() + s.delta_drops.total(),
         series_ ? fmt::format(", {} frames saved", series_->frames()) : std::string());

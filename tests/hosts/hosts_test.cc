@@ -10,6 +10,7 @@
 // bridge: where that is refused the test says what failed and is skipped.
 
 #include "tests/support/child_process.h"
+#include "tests/support/read_json.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -30,16 +31,11 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using hvss::testing::Child;
 using hvss::testing::hvss_command;
+using hvss::testing::read_json;
 using hvss::testing::read_text;
 
 const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";
 const std::string kLanXml = std::string(HVSS_SOURCE_DIR) + "/deploy/cyclonedds/lan.xml";
-
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) return nullptr;
-  return nlohmann::json::parse(in, nullptr, false);
-}
 
 struct Host {
   std::string role;  // srv, a, b

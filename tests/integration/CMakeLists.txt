@@ -1,6 +1,8 @@
 hvss_add_test(NAME server_cli_test SOURCES server_cli_test.cc
   LIBS nlohmann_json::nlohmann_json GTest::gmock LABELS integration)
 add_dependencies(server_cli_test hvss-server)
-hvss_add_test(NAME network_loop_test SOURCES network_loop_test.cc
+hvss_add_test(NAME network_loop_test
+  SOURCES network_loop_test.cc ${PROJECT_SOURCE_DIR}/tests/support/child_process.cc
   LIBS nlohmann_json::nlohmann_json TIMEOUT 60 LABELS integration)
+target_include_directories(network_loop_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(network_loop_test hvss-server hvss-client)

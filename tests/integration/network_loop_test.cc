@@ -6,13 +6,13 @@
 // DDS safety: CYCLONEDDS_URI is removed from the children's environment, so they use the
 // programs' embedded loopback-only configuration (common/transport/dds_config.h).
 
+#include "tests/support/child_process.h"
+#include "tests/support/read_json.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,83 +22,19 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
-
-extern char** environ;
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using hvss::testing::Child;
+using hvss::testing::hvss_command;
+using hvss::testing::read_json;
 
 const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";
-
-// A child process with stdout and stderr in `log`; killed (SIGKILL) if still running at the end.
-class Child {
- public:
-  Child(const std::string& program, const std::vector<std::string>& args, const fs::path& log)
-      : log_(log) {
-    std::vector<std::string> argv_s{std::string(HVSS_BIN_DIR) + "/" + program};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : argv_s) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) pid_ = -1;
-  }
-  ~Child() {
-    if (pid_ > 0 && !status_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
-  bool started() const { return pid_ > 0; }
-  void signal(int sig) const { kill(pid_, sig); }
-
-  // Exit code within `timeout`, or nullopt (still running, or killed by a signal: -signal).
-  std::optional<int> wait(std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (!status_) {
-      int st = 0;
-      if (waitpid(pid_, &st, WNOHANG) == pid_) {
-        status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
-        break;
-      }
-      if (std::chrono::steady_clock::now() > end) return std::nullopt;
-      std::this_thread::sleep_for(10ms);
-    }
-    return status_;
-  }
-
-  std::string log() const {
-    std::ifstream in(log_);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-
- private:
-  fs::path log_;
-  pid_t pid_ = -1;
-  std::optional<int> status_;
-};
-
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) return nullptr;
-  return nlohmann::json::parse(in, nullptr, false);
-}
 
 class NetworkLoop : public testing::Test {
  protected:
@@ -138,8 +74,8 @@ class NetworkLoop : public testing::Test {
 };
 
 TEST_F(NetworkLoop, PoseReachesServerAndForceReachesClient) {
-  Child server("hvss-server", server_args("0"), dir_ / "server.log");
-  Child client("hvss-client", client_args("6"), dir_ / "client.log");
+  Child server(hvss_command("hvss-server", server_args("0")), dir_ / "server.log");
+  Child client(hvss_command("hvss-client", client_args("6")), dir_ / "client.log");
   ASSERT_TRUE(server.started() && client.started());
 
   // The client waits for the server (scene build), then runs 6 s of the press_tumour path.
@@ -180,8 +116,8 @@ TEST_F(NetworkLoop, PoseReachesServerAndForceReachesClient) {
 }
 
 TEST_F(NetworkLoop, SigtermStopsBothCleanly) {
-  Child server("hvss-server", server_args("0"), dir_ / "server.log");
-  Child client("hvss-client", client_args("60"), dir_ / "client.log");
+  Child server(hvss_command("hvss-server", server_args("0")), dir_ / "server.log");
+  Child client(hvss_command("hvss-client", client_args("60")), dir_ / "client.log");
   ASSERT_TRUE(server.started() && client.started());
   std::this_thread::sleep_for(4s);  // scene build on both sides, then feedback flowing
   ASSERT_FALSE(client.wait(0ms).has_value()) << client.log();
@@ -207,7 +143,7 @@ TEST_F(NetworkLoop, SigtermStopsBothCleanly) {
 }
 
 TEST_F(NetworkLoop, ServerAloneKeepsItsScheduleAndEndsAfterDuration) {
-  Child server("hvss-server", server_args("2"), dir_ / "server.log");
+  Child server(hvss_command("hvss-server", server_args("2")), dir_ / "server.log");
   ASSERT_TRUE(server.started());
   const auto code = server.wait(15s);
   ASSERT_TRUE(code.has_value()) << server.log();
@@ -260,8 +196,8 @@ TEST_F(NetworkLoop, ClientMeshMatchesServerFinalMeshWithinTheBound) {
   for (const char* a : {"--mesh-wait", "10"}) cargs.push_back(a);
   cargs.push_back("--mesh-out");
   cargs.push_back((dir_ / "client_mesh.json").string());
-  Child server("hvss-server", sargs, dir_ / "server.log");
-  Child client("hvss-client", cargs, dir_ / "client.log");
+  Child server(hvss_command("hvss-server", sargs), dir_ / "server.log");
+  Child client(hvss_command("hvss-client", cargs), dir_ / "client.log");
   ASSERT_TRUE(server.started() && client.started());
   const auto server_code = server.wait(30s);
   ASSERT_TRUE(server_code.has_value()) << server.log();

@@ -11,6 +11,7 @@
 
 #include "common/mesh/vtu_reader.h"
 #include "tests/support/child_process.h"
+#include "tests/support/read_json.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -31,15 +32,10 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using hvss::testing::Child;
 using hvss::testing::hvss_command;
+using hvss::testing::read_json;
 using hvss::testing::read_text;
 
 const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";
-
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) return nullptr;
-  return nlohmann::json::parse(in, nullptr, false);
-}
 
 // Waits until `text` appears in the child's log (or the child ends / the time is up).
 bool wait_for_log(Child& child, const std::string& text, std::chrono::seconds timeout) {

@@ -9,6 +9,7 @@
 // programs' embedded loopback-only configuration, with the security fragment appended.
 
 #include "tests/support/child_process.h"
+#include "tests/support/read_json.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -25,15 +26,10 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using hvss::testing::Child;
 using hvss::testing::hvss_command;
+using hvss::testing::read_json;
 using hvss::testing::read_text;
 
 const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";
-
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) return nullptr;
-  return nlohmann::json::parse(in, nullptr, false);
-}
 
 class Security : public testing::Test {
  protected:
