@@ -20,6 +20,7 @@
 #include "client/observe/observer.h"
 #include "client/observe/scene_topology.h"
 #include "common/cli/command_line.h"
+#include "common/cli/json_file.h"
 #include "common/cli/signal_stop.h"
 #include "common/transport/security_config.h"
 
@@ -27,18 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
-#include <fstream>
 #include <optional>
-
-namespace {
-
-void write_json(const std::string& file, const nlohmann::json& j) {
-  std::ofstream out(file);
-  if (!out) throw std::runtime_error(file + ": cannot write");
-  out << j.dump(2) << '\n';
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"hvss-observe: follow a session (no device), save it as a ParaView series or PNG",
@@ -113,21 +103,22 @@ int main(int argc, char** argv) {
         s.last.stats.deltas_rejected_total(), s.last.stats.resyncs, s.last.server_step,
         s.at_final_step ? " (final)" : "", s.pvd_frames);
     if (!mesh_out.empty())
-      write_json(mesh_out, hvss::client::mesh_positions_json(s.last, s.at_final_step));
+      hvss::cli::write_json(mesh_out, hvss::client::mesh_positions_json(s.last, s.at_final_step));
     if (!summary_file.empty()) {
-      write_json(summary_file,
-                 {{"domain", opt.domain},
-                  {"session", opt.session},
-                  {"security", !security_dir.empty()},
-                  {"saw_server", s.saw_server},
-                  {"scene", s.last.scene},
-                  {"elapsed_s", s.elapsed_s},
-                  {"stopped_by_signal", s.stopped_by_signal},
-                  {"mesh", hvss::client::mesh_stats_json(s.last, s.at_final_step)},
-                  {"pvd", s.pvd_file ? nlohmann::json(s.pvd_file->string()) : nlohmann::json()},
-                  {"pvd_frames", s.pvd_frames},
-                  {"skipped_frames", s.skipped_frames},
-                  {"png", png.empty() ? nlohmann::json() : nlohmann::json(png)}});
+      hvss::cli::write_json(
+          summary_file,
+          {{"domain", opt.domain},
+           {"session", opt.session},
+           {"security", !security_dir.empty()},
+           {"saw_server", s.saw_server},
+           {"scene", s.last.scene},
+           {"elapsed_s", s.elapsed_s},
+           {"stopped_by_signal", s.stopped_by_signal},
+           {"mesh", hvss::client::mesh_stats_json(s.last, s.at_final_step)},
+           {"pvd", s.pvd_file ? nlohmann::json(s.pvd_file->string()) : nlohmann::json()},
+           {"pvd_frames", s.pvd_frames},
+           {"skipped_frames", s.skipped_frames},
+           {"png", png.empty() ? nlohmann::json() : nlohmann::json(png)}});
     }
     return 0;
   } catch (const std::exception& e) {

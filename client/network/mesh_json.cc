@@ -11,17 +11,23 @@ nlohmann::json counts_json(const std::array<uint64_t, kMeshResultCount>& counts)
   return j;
 }
 
-}  // namespace
-
-nlohmann::json mesh_stats_json(const MeshSubscriberSnapshot& m, bool at_final_step) {
+// One entry per object: its identity and state, plus `key` = what `value` gives.
+template <class Value>
+nlohmann::json objects_json(const MeshSubscriberSnapshot& m, const char* key, Value value) {
   nlohmann::json objects = nlohmann::json::array();
   for (const auto& o : m.meshes) {
     objects.push_back({{"id", o.object_id},
                        {"name", o.object},
                        {"step", o.step},
                        {"in_sync", o.in_sync},
-                       {"vertices", o.vertex_count}});
+                       {key, value(o)}});
   }
+  return objects;
+}
+
+}  // namespace
+
+nlohmann::json mesh_stats_json(const MeshSubscriberSnapshot& m, bool at_final_step) {
   return {{"keyframes_applied", m.stats.keyframes_applied},
           {"deltas_applied", m.stats.deltas_applied},
           {"resyncs", m.stats.resyncs},
@@ -32,19 +38,16 @@ nlohmann::json mesh_stats_json(const MeshSubscriberSnapshot& m, bool at_final_st
           {"server_step", m.server_step},
           {"payload_bytes", m.payload_bytes},
           {"at_final_step", at_final_step},
-          {"objects", objects}};
+          {"objects",
+           objects_json(m, "vertices", [](const ReceivedMesh& o) { return o.vertex_count; })}};
 }
 
 nlohmann::json mesh_positions_json(const MeshSubscriberSnapshot& m, bool at_final_step) {
-  nlohmann::json objects = nlohmann::json::array();
-  for (const auto& o : m.meshes) {
-    objects.push_back({{"id", o.object_id},
-                       {"name", o.object},
-                       {"step", o.step},
-                       {"in_sync", o.in_sync},
-                       {"positions", o.positions}});
-  }
-  return {{"at_final_step", at_final_step}, {"server_step", m.server_step}, {"objects", objects}};
+  return {{"at_final_step", at_final_step},
+          {"server_step", m.server_step},
+          {"objects",
+           objects_json(
+               m, "positions", [](const ReceivedMesh& o) -> const auto& { return o.positions; })}};
 }
 
 }  // namespace hvss::client

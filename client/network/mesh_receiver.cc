@@ -122,6 +122,9 @@ struct MeshSubscriber::Impl {
     server_step = s.msg.server_step();
     server_rate_hz = s.msg.server_rate_hz();
     scene = s.msg.scene();
+    seats = static_cast<uint32_t>(s.msg.seats_size());
+    seats_connected = 0;
+    for (const auto& seat : s.msg.seats()) seats_connected += seat.connected() ? 1 : 0;
     objects.assign(s.msg.objects().begin(), s.msg.objects().end());
     cv.notify_all();
   }
@@ -145,6 +148,7 @@ struct MeshSubscriber::Impl {
   double server_rate_hz = 0;
   uint64_t payload_bytes = 0;
   std::string scene;
+  uint32_t seats = 0, seats_connected = 0;
   std::vector<std::string> objects;
   // Last: destroyed first, so no callback runs into the members above.
   std::optional<transport::Reader<hvss::v1::MeshKeyframe>> keyframes;
@@ -188,6 +192,8 @@ MeshSubscriberSnapshot MeshSubscriber::snapshot() const {
   s.server_rate_hz = impl_->server_rate_hz;
   s.payload_bytes = impl_->payload_bytes;
   s.scene = impl_->scene;
+  s.seats = impl_->seats;
+  s.seats_connected = impl_->seats_connected;
   return s;
 }
 

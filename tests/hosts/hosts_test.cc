@@ -1,16 +1,16 @@
-// The system across "hosts" (issue #7): hvss-server, a seat-0 hvss-client and an hvss-observe
-// each run in a network namespace of its own. The namespaces (and a fourth one holding the bridge
-// that joins them) are created and deleted by this test; each host namespace has only lo and one
-// veth ("lan0") on the private subnet 10.213.0.0/24, so no traffic can reach eth0 or the machine's
-// loopback, and the processes can only find each other over the veths. DDS uses the project's LAN
-// config, deploy/cyclonedds/lan.xml (unicast discovery to the listed peers, no multicast), with
-// its interface and peer addresses given through the environment variables it reads.
+// The system across "hosts" (issue #7): hvss-server runs on host srv, a seat-0 hvss-client on
+// host a, a seat-1 hvss-client and an hvss-observe on host b, each host a network namespace. The
+// namespaces (and a fourth one holding the bridge that joins them) are created and deleted by this
+// test; each host namespace has only lo and one veth ("lan0") on the private subnet 10.213.0.0/24,
+// so no traffic can reach eth0 or the machine's loopback, and the processes can only find each
+// other over the veths. DDS uses the project's LAN config, deploy/cyclonedds/lan.xml (unicast
+// discovery to the listed peers, no multicast), with its interface and peer addresses given through
+// the environment variables it reads.
 //
 // Needs root (CAP_SYS_ADMIN + CAP_NET_ADMIN) and a kernel with network namespaces, veth and
 // bridge: where that is refused the test says what failed and is skipped.
 
 #include "tests/support/child_process.h"
-#include "tests/support/read_json.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -30,7 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using hvss::testing::Child;
-using hvss::testing::hvss_command;
+using hvss::testing::exits_with;
 using hvss::testing::read_json;
 using hvss::testing::read_text;
 
@@ -119,7 +119,7 @@ class Hosts : public testing::Test {
   Child start(const std::string& role, const std::string& program,
               const std::vector<std::string>& args, const std::string& log) {
     std::vector<std::string> argv{"/usr/sbin/ip", "netns", "exec", ns(role)};
-    const auto cmd = hvss_command(program, args);
+    const auto cmd = Child::command(program, args);
     argv.insert(argv.end(), cmd.begin(), cmd.end());
     return Child(argv, dir_ / log,
                  {"CYCLONEDDS_URI=file://" + kLanXml, "HVSS_LAN_INTERFACE=lan0",
@@ -138,47 +138,60 @@ class Hosts : public testing::Test {
   fs::path dir_;
 };
 
-TEST_F(Hosts, ServerClientAndObserverInSeparateNamespacesOverTheLanConfig) {
-  Child server = start("srv", "hvss-server",
-                       session({"--scene", kScene, "--duration", "9", "--mesh-rate", "30",
-                                "--summary-json", (dir_ / "server.json").string(), "--final-mesh",
-                                (dir_ / "server_mesh.json").string()}),
-                       "server.log");
+TEST_F(Hosts, ServerTwoSeatsAndAnObserverInSeparateNamespacesOverTheLanConfig) {
+  Child server =
+      start("srv", "hvss-server",
+            session({"--scene", kScene, "--max-seats", "2", "--duration", "9", "--mesh-rate", "30",
+                     "--summary-json", (dir_ / "server.json").string(), "--final-mesh",
+                     (dir_ / "server_mesh.json").string()}),
+            "server.log");
   Child client =
       start("a", "hvss-client",
             session({"--device", "sim", "--server", "--scene", kScene, "--duration", "5",
                      "--wait-server", "30", "--summary-json", (dir_ / "client.json").string()}),
             "client.log");
+  // Seat 1 presses the far end of the kidney (tests/multiseat/seats_test.cc's offset).
+  Child client1 =
+      start("b", "hvss-client",
+            session({"--device", "sim", "--server", "--scene", kScene, "--seat", "1",
+                     "--path-offset", "-0.06", "0", "-0.0103", "--duration", "5", "--wait-server",
+                     "30", "--summary-json", (dir_ / "client1.json").string()}),
+            "client1.log");
   Child observer = start("b", "hvss-observe",
                          session({"--until-server-stops", "--duration", "60", "--mesh-out",
                                   (dir_ / "observer_mesh.json").string(), "--summary-json",
                                   (dir_ / "observer.json").string()}),
                          "observer.log");
-  ASSERT_TRUE(server.started() && client.started() && observer.started());
+  ASSERT_TRUE(server.started() && client.started() && client1.started() && observer.started());
 
-  for (auto* c : {&client, &server, &observer}) {
-    const auto code = c->wait(90s);
-    ASSERT_TRUE(code.has_value()) << c->log();
-    EXPECT_EQ(*code, 0) << c->log();
+  for (auto* c : {&client, &client1, &server, &observer}) {
+    ASSERT_TRUE(exits_with(*c, 0, 90s));
   }
   // They used the LAN config, not the embedded loopback one.
   EXPECT_NE(server.log().find("DDS config: CYCLONEDDS_URI"), std::string::npos) << server.log();
 
   const auto s = read_json(dir_ / "server.json");
   const auto c = read_json(dir_ / "client.json");
+  const auto c1 = read_json(dir_ / "client1.json");
   const auto o = read_json(dir_ / "observer.json");
   const auto sm = read_json(dir_ / "server_mesh.json");
   const auto om = read_json(dir_ / "observer_mesh.json");
   ASSERT_TRUE(s.is_object() && sm.is_object()) << server.log();
   ASSERT_TRUE(c.is_object()) << client.log();
+  ASSERT_TRUE(c1.is_object()) << client1.log();
   ASSERT_TRUE(o.is_object() && om.is_object()) << observer.log();
 
-  // Commands crossed from host a to the server, feedback came back.
-  EXPECT_GT(s["commands_received"].get<double>(), 500) << s.dump();
+  // Commands crossed from hosts a and b to the server, each seat's feedback came back.
+  ASSERT_EQ(s["seats"].size(), 2u) << s.dump();
+  for (int seat = 0; seat < 2; ++seat) {
+    EXPECT_GT(s["seats"][seat]["commands"].get<double>(), 500) << s.dump();
+  }
   EXPECT_GT(s["contact_steps"].get<double>(), 20) << s.dump();
-  EXPECT_GT(c["server"]["feedback_received"].get<double>(), 100) << c.dump();
-  EXPECT_GT(c["peak_device_force_n"].get<double>(), 0.05) << c.dump();
-  EXPECT_GT(c["round_trip_us"]["count"].get<double>(), 100) << c.dump();
+  for (const auto* j : {&c, &c1}) {
+    EXPECT_GT((*j)["server"]["feedback_received"].get<double>(), 100) << j->dump();
+    EXPECT_GT((*j)["peak_device_force_n"].get<double>(), 0.05) << j->dump();
+    EXPECT_GT((*j)["round_trip_us"]["count"].get<double>(), 100) << j->dump();
+  }
   // The observer on host b ended with the server's final mesh.
   EXPECT_TRUE(om["at_final_step"].get<bool>()) << observer.log();
   const double bound = sm["error_bound_m"].get<double>();

@@ -6,13 +6,15 @@
 // DDS safety: CYCLONEDDS_URI is removed from the children's environment, so they use the
 // programs' embedded loopback-only configuration (common/transport/dds_config.h).
 
-#include "tests/support/child_process.h"
-#include "tests/support/read_json.h"
-
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/child_process.h"
+
+#include <fcntl.h>
 #include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,17 +24,19 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+extern char** environ;
+
 namespace {
 
 namespace fs = std::filesystem;
-using namespace std::chrono_literals;
 using hvss::testing::Child;
-using hvss::testing::hvss_command;
 using hvss::testing::read_json;
+using namespace std::chrono_literals;
 
 const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";
 
@@ -74,8 +78,8 @@ class NetworkLoop : public testing::Test {
 };
 
 TEST_F(NetworkLoop, PoseReachesServerAndForceReachesClient) {
-  Child server(hvss_command("hvss-server", server_args("0")), dir_ / "server.log");
-  Child client(hvss_command("hvss-client", client_args("6")), dir_ / "client.log");
+  Child server("hvss-server", server_args("0"), dir_ / "server.log");
+  Child client("hvss-client", client_args("6"), dir_ / "client.log");
   ASSERT_TRUE(server.started() && client.started());
 
   // The client waits for the server (scene build), then runs 6 s of the press_tumour path.
@@ -116,8 +120,8 @@ TEST_F(NetworkLoop, PoseReachesServerAndForceReachesClient) {
 }
 
 TEST_F(NetworkLoop, SigtermStopsBothCleanly) {
-  Child server(hvss_command("hvss-server", server_args("0")), dir_ / "server.log");
-  Child client(hvss_command("hvss-client", client_args("60")), dir_ / "client.log");
+  Child server("hvss-server", server_args("0"), dir_ / "server.log");
+  Child client("hvss-client", client_args("60"), dir_ / "client.log");
   ASSERT_TRUE(server.started() && client.started());
   std::this_thread::sleep_for(4s);  // scene build on both sides, then feedback flowing
   ASSERT_FALSE(client.wait(0ms).has_value()) << client.log();
@@ -143,7 +147,7 @@ TEST_F(NetworkLoop, SigtermStopsBothCleanly) {
 }
 
 TEST_F(NetworkLoop, ServerAloneKeepsItsScheduleAndEndsAfterDuration) {
-  Child server(hvss_command("hvss-server", server_args("2")), dir_ / "server.log");
+  Child server("hvss-server", server_args("2"), dir_ / "server.log");
   ASSERT_TRUE(server.started());
   const auto code = server.wait(15s);
   ASSERT_TRUE(code.has_value()) << server.log();
@@ -196,8 +200,8 @@ TEST_F(NetworkLoop, ClientMeshMatchesServerFinalMeshWithinTheBound) {
   for (const char* a : {"--mesh-wait", "10"}) cargs.push_back(a);
   cargs.push_back("--mesh-out");
   cargs.push_back((dir_ / "client_mesh.json").string());
-  Child server(hvss_command("hvss-server", sargs), dir_ / "server.log");
-  Child client(hvss_command("hvss-client", cargs), dir_ / "client.log");
+  Child server("hvss-server", sargs, dir_ / "server.log");
+  Child client("hvss-client", cargs, dir_ / "client.log");
   ASSERT_TRUE(server.started() && client.started());
   const auto server_code = server.wait(30s);
   ASSERT_TRUE(server_code.has_value()) << server.log();

@@ -11,7 +11,6 @@
 
 #include "common/mesh/vtu_reader.h"
 #include "tests/support/child_process.h"
-#include "tests/support/read_json.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -31,7 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using hvss::testing::Child;
-using hvss::testing::hvss_command;
+using hvss::testing::exits_with;
 using hvss::testing::read_json;
 using hvss::testing::read_text;
 
@@ -96,8 +95,8 @@ TEST_F(Observer, LateJoinerEndsWithTheServersFinalMeshAndWritesAParaViewSeries) 
                              (dir_ / "server.json").string()});
   auto cargs = session_args();
   cargs.insert(cargs.end(), {"--device", "sim", "--server", "--scene", kScene, "--duration", "8"});
-  Child server(hvss_command("hvss-server", sargs), dir_ / "server.log", env_);
-  Child client(hvss_command("hvss-client", cargs), dir_ / "client.log", env_);
+  Child server("hvss-server", sargs, dir_ / "server.log", env_);
+  Child client("hvss-client", cargs, dir_ / "client.log", env_);
   ASSERT_TRUE(server.started() && client.started());
 
   // Late: the server's first per-second status line means it has stepped for a second, sent its
@@ -109,15 +108,11 @@ TEST_F(Observer, LateJoinerEndsWithTheServersFinalMeshAndWritesAParaViewSeries) 
                 (dir_ / "series").string(), "--pvd-rate", "4", "--mesh-out",
                 (dir_ / "observer_mesh.json").string(), "--summary-json",
                 (dir_ / "observer.json").string(), "--png", (dir_ / "snapshot.png").string()});
-  Child observer(hvss_command("hvss-observe", oargs), dir_ / "observer.log", env_);
+  Child observer("hvss-observe", oargs, dir_ / "observer.log", env_);
   ASSERT_TRUE(observer.started());
 
-  const auto server_code = server.wait(40s);
-  ASSERT_TRUE(server_code.has_value()) << server.log();
-  EXPECT_EQ(*server_code, 0) << server.log();
-  const auto observer_code = observer.wait(40s);
-  ASSERT_TRUE(observer_code.has_value()) << observer.log();
-  EXPECT_EQ(*observer_code, 0) << observer.log();
+  ASSERT_TRUE(exits_with(server, 0, 40s));
+  ASSERT_TRUE(exits_with(observer, 0, 40s));
   client.wait(20s);
 
   const auto sm = read_json(dir_ / "server_mesh.json");
@@ -205,25 +200,20 @@ TEST_F(Observer, RefusesASceneThatDoesNotMatchWhatTheServerSends) {
   std::ofstream(other) << text;
   auto sargs = session_args();
   sargs.insert(sargs.end(), {"--scene", kScene, "--duration", "4"});
-  Child server(hvss_command("hvss-server", sargs), dir_ / "server.log", env_);
+  Child server("hvss-server", sargs, dir_ / "server.log", env_);
   ASSERT_TRUE(server.started());
   auto oargs = session_args();
   oargs.insert(oargs.end(), {"--scene", other, "--duration", "20", "--pvd", (dir_ / "s").string()});
-  Child observer(hvss_command("hvss-observe", oargs), dir_ / "observer.log", env_);
-  const auto code = observer.wait(40s);
-  ASSERT_TRUE(code.has_value()) << observer.log();
-  EXPECT_EQ(*code, 1) << observer.log();
+  Child observer("hvss-observe", oargs, dir_ / "observer.log", env_);
+  ASSERT_TRUE(exits_with(observer, 1, 40s));
   EXPECT_NE(observer.log().find("is --scene the server's scene file?"), std::string::npos)
       << observer.log();
   server.wait(20s);
 }
 
 TEST_F(Observer, PvdWithoutSceneIsAUsageError) {
-  Child observer(hvss_command("hvss-observe", {"--pvd", (dir_ / "s").string()}),
-                 dir_ / "observer.log", env_);
-  const auto code = observer.wait(20s);
-  ASSERT_TRUE(code.has_value());
-  EXPECT_EQ(*code, 2);
+  Child observer("hvss-observe", {"--pvd", (dir_ / "s").string()}, dir_ / "observer.log", env_);
+  ASSERT_TRUE(exits_with(observer, 2, 20s));
   EXPECT_NE(observer.log().find("need --scene"), std::string::npos) << observer.log();
 }
 

@@ -9,7 +9,6 @@
 // programs' embedded loopback-only configuration, with the security fragment appended.
 
 #include "tests/support/child_process.h"
-#include "tests/support/read_json.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -25,7 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using hvss::testing::Child;
-using hvss::testing::hvss_command;
+using hvss::testing::exits_with;
 using hvss::testing::read_json;
 using hvss::testing::read_text;
 
@@ -91,7 +90,7 @@ class Security : public testing::Test {
   }
   Child start(const std::string& program, const std::vector<std::string>& args,
               const std::string& log) {
-    return Child(hvss_command(program, args), dir_ / log, env_);
+    return Child(program, args, dir_ / log, env_);
   }
 
   static inline fs::path pki_;
@@ -110,15 +109,9 @@ TEST_F(Security, PermittedParticipantsExchangeCommandsFeedbackAndMeshes) {
                           (pki_ / "observer").string(), "--until-server-stops", "--duration", "40",
                           "--summary-json", (dir_ / "observer.json").string()},
                          "observer.log");
-  const auto client_code = client.wait(60s);
-  ASSERT_TRUE(client_code.has_value()) << client.log();
-  EXPECT_EQ(*client_code, 0) << client.log();
-  const auto server_code = server.wait(60s);
-  ASSERT_TRUE(server_code.has_value()) << server.log();
-  EXPECT_EQ(*server_code, 0) << server.log();
-  const auto observer_code = observer.wait(30s);
-  ASSERT_TRUE(observer_code.has_value()) << observer.log();
-  EXPECT_EQ(*observer_code, 0) << observer.log();
+  ASSERT_TRUE(exits_with(client, 0, 60s));
+  ASSERT_TRUE(exits_with(server, 0, 60s));
+  ASSERT_TRUE(exits_with(observer, 0, 30s));
 
   const auto s = read_json(dir_ / "server.json");
   const auto c = read_json(dir_ / "alice.json");
@@ -150,27 +143,21 @@ TEST_F(Security, ParticipantsWithoutPermissionCanNeitherPublishNorRead) {
                         "--summary-json", (dir_ / "peeker.json").string()},
                        "peeker.log");
 
-  const auto mallory_code = mallory.wait(60s);
-  ASSERT_TRUE(mallory_code.has_value()) << mallory.log();
-  EXPECT_EQ(*mallory_code, 1) << mallory.log();
+  ASSERT_TRUE(exits_with(mallory, 1, 60s));
   EXPECT_NE(mallory.log().find("Not Allowed By Security"), std::string::npos) << mallory.log();
 
   for (auto* child : {&plain, &eve}) {
-    const auto code = child->wait(60s);
-    ASSERT_TRUE(code.has_value()) << child->log();
-    EXPECT_EQ(*code, 0) << child->log();
+    ASSERT_TRUE(exits_with(*child, 0, 60s));
   }
-  const auto peeker_code = peeker.wait(60s);
-  ASSERT_TRUE(peeker_code.has_value()) << peeker.log();
-  const auto server_code = server.wait(60s);
-  ASSERT_TRUE(server_code.has_value()) << server.log();
-  EXPECT_EQ(*server_code, 0) << server.log();
+  ASSERT_TRUE(exits_with(peeker, 0, 60s));
+  ASSERT_TRUE(exits_with(server, 0, 60s));
 
   const auto s = read_json(dir_ / "server.json");
   ASSERT_TRUE(s.is_object()) << server.log();
   EXPECT_EQ(s["commands_received"].get<int>(), 0) << s.dump();
-  EXPECT_GT(s["steps"].get<double>(), 100) << s.dump();  // it ran, and published feedback
-  EXPECT_GT(s["feedback_sent"].get<double>(), 100) << s.dump();
+  // It ran and published the session (status, keyframes, deltas) that nobody here could read.
+  EXPECT_GT(s["steps"].get<double>(), 100) << s.dump();
+  EXPECT_GT(s["mesh_keyframes_sent"].get<double>(), 0) << s.dump();
   for (const char* name : {"plain", "eve"}) {
     const auto c = read_json(dir_ / (std::string(name) + ".json"));
     ASSERT_TRUE(c.is_object()) << name;
@@ -207,9 +194,7 @@ TEST_F(Security, TamperedPermissionsOrGovernanceAreRefused) {
 
     Child client =
         start("hvss-client", client_args("forged", forged, "3"), "forged_" + doc + ".log");
-    const auto code = client.wait(60s);
-    ASSERT_TRUE(code.has_value()) << client.log();
-    EXPECT_EQ(*code, 1) << doc << "\n" << client.log();
+    ASSERT_TRUE(exits_with(client, 1, 60s));
     EXPECT_NE(client.log().find("dds_create_participant"), std::string::npos) << doc << "\n"
                                                                               << client.log();
     EXPECT_NE(client.log().find("refused by DDS Security"), std::string::npos) << doc << "\n"
@@ -225,9 +210,7 @@ TEST_F(Security, MissingSecurityFileIsNamed) {
   fs::create_directories(partial);
   fs::copy_file(pki_ / "alice" / "cert.pem", partial / "cert.pem");
   Child client = start("hvss-client", client_args("partial", partial, "3"), "partial.log");
-  const auto code = client.wait(30s);
-  ASSERT_TRUE(code.has_value());
-  EXPECT_EQ(*code, 1) << client.log();
+  ASSERT_TRUE(exits_with(client, 1, 30s));
   EXPECT_NE(client.log().find("identity_ca.pem is missing"), std::string::npos) << client.log();
 }
 

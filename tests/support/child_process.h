@@ -1,35 +1,115 @@
 #pragma once
-// A real child process for the integration tests (server, clients, observers; also under
-// `ip netns exec`): stdout and stderr into a log file, killed (SIGKILL) if still running when the
-// object goes. Tests link tests/support/child_process.cc.
+// A program of the build (HVSS_BIN_DIR) run as a child process for the tests that start the real
+// binaries (integration, multiseat, security, hosts, ...): stdout and stderr go to a log file, and
+// a child still running when the object goes is killed (SIGKILL) and reaped, so no test leaves a
+// process. Header-only: HVSS_BIN_DIR comes from hvss_add_test.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <optional>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
-#include <sys/types.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+extern char** environ;
 
 namespace hvss::testing {
 
+// Whole file as text ("" if it cannot be read).
+inline std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A child process with stdout and stderr in `log`; killed (SIGKILL) if still running at the end.
+// `env` entries "NAME=VALUE" are set (replacing an inherited value), entries "NAME" remove an
+// inherited variable (e.g. CYCLONEDDS_URI, so the child uses the embedded loopback config).
 class Child {
  public:
-  // argv[0] is the executable's path. `env` entries "NAME=VALUE" are set (replacing the
-  // inherited value), entries "NAME" are removed from the inherited environment.
-  Child(std::vector<std::string> argv, const std::filesystem::path& log,
-        const std::vector<std::string>& env = {});
-  ~Child();
+  // `program` of this build (HVSS_BIN_DIR) with its arguments.
+  Child(const std::string& program, const std::vector<std::string>& args,
+        const std::filesystem::path& log, const std::vector<std::string>& env = {})
+      : Child(command(program, args), log, env) {}
+
+  // Any command: argv[0] is the executable's path (e.g. /usr/sbin/ip netns exec NS ...).
+  Child(std::vector<std::string> argv_s, const std::filesystem::path& log,
+        const std::vector<std::string>& env = {})
+      : log_(log) {
+    std::vector<std::string> env_s;
+    for (char** e = environ; *e; ++e) {
+      const std::string entry(*e);
+      const std::string name = entry.substr(0, entry.find('='));
+      bool replaced = false;
+      for (const auto& x : env) replaced = replaced || x.substr(0, x.find('=')) == name;
+      if (!replaced) env_s.push_back(entry);
+    }
+    for (const auto& x : env) {
+      if (x.find('=') != std::string::npos) env_s.push_back(x);
+    }
+    std::vector<char*> argv, envp;
+    for (auto& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    for (auto& e : env_s) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), envp.data());
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) pid_ = -1;
+  }
+  ~Child() {
+    if (pid_ > 0 && !status_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
 
+  // argv of `program` of this build.
+  static std::vector<std::string> command(const std::string& program,
+                                          const std::vector<std::string>& args) {
+    std::vector<std::string> argv{std::string(HVSS_BIN_DIR) + "/" + program};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return argv;
+  }
+
   bool started() const { return pid_ > 0; }
-  void signal(int sig) const;
+  void signal(int sig) const {
+    if (pid_ > 0 && !status_) kill(pid_, sig);
+  }
 
-  // Exit code within `timeout`, or nullopt while still running (killed by a signal: -signal).
-  std::optional<int> wait(std::chrono::milliseconds timeout);
+  // Exit code within `timeout`, or nullopt (still running, or killed by a signal: -signal).
+  std::optional<int> wait(std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (!status_ && pid_ > 0) {
+      int st = 0;
+      if (waitpid(pid_, &st, WNOHANG) == pid_) {
+        status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
+        break;
+      }
+      if (std::chrono::steady_clock::now() > end) return std::nullopt;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return status_;
+  }
 
-  std::string log() const;
+  std::string log() const { return read_text(log_); }
 
  private:
   std::filesystem::path log_;
@@ -37,17 +117,26 @@ class Child {
   std::optional<int> status_;
 };
 
-// argv of an hvss executable of this build (tests get HVSS_BIN_DIR from hvss_add_test).
-#ifdef HVSS_BIN_DIR
-inline std::vector<std::string> hvss_command(const std::string& program,
-                                             const std::vector<std::string>& args) {
-  std::vector<std::string> argv{std::string(HVSS_BIN_DIR) + "/" + program};
-  argv.insert(argv.end(), args.begin(), args.end());
-  return argv;
+// Succeeds when `child` ends within `timeout` with exit code `code`; otherwise says what it did,
+// with its log: ASSERT_TRUE(exits_with(server, 0, 30s)).
+inline ::testing::AssertionResult exits_with(Child& child, int code,
+                                             std::chrono::milliseconds timeout) {
+  const auto got = child.wait(timeout);
+  if (!got) {
+    return ::testing::AssertionFailure() << "still running after " << timeout.count() << " ms\n"
+                                         << child.log();
+  }
+  if (*got != code) {
+    return ::testing::AssertionFailure() << "exit code " << *got << ", expected " << code << "\n"
+                                         << child.log();
+  }
+  return ::testing::AssertionSuccess();
 }
-#endif
 
-// Whole file as text ("" if it cannot be read).
-std::string read_text(const std::filesystem::path& file);
+inline nlohmann::json read_json(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) return nullptr;
+  return nlohmann::json::parse(in, nullptr, false);
+}
 
 }  // namespace hvss::testing
