@@ -62,12 +62,9 @@ int main(int argc, char** argv) {
   app.add_option("--pvd-cells", cells, "Cells of the .vtu files: volume (tetrahedra) or surface")
       ->check(CLI::IsMember({"volume", "surface"}))
       ->capture_default_str();
-  app.add_option("--png", png,
-                 "Render the last state to this PNG (needs /usr/bin/python3 with "
-                 "matplotlib)");
+  app.add_option("--png", png, "Render the last state to this PNG (/usr/bin/python3, matplotlib)");
   app.add_option("--png-script", png_script,
-                 "The renderer (default: the source tree's "
-                 "bench/plots/render_snapshot.py)");
+                 "The renderer (default: the source tree's bench/plots/render_snapshot.py)");
   app.add_option("--mesh-out", mesh_out, "Write the reconstructed meshes (JSON) at the end");
   app.add_option("--summary-json", summary_file, "Write a JSON summary at the end");
   hvss::cli::add_log_level(app, log_level);
