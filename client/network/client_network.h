@@ -20,6 +20,7 @@
 #include "client/servo/servo_messages.h"
 #include "common/concurrency/spsc_ring.h"
 #include "common/concurrency/triple_buffer.h"
+#include "common/transport/dds_config.h"
 
 #include <array>
 #include <atomic>
@@ -41,6 +42,7 @@ struct ClientNetworkOptions {
   std::string session = "hvss";
   uint32_t seat = 0;
   std::size_t ring_capacity = 256;  // commands; 256 ms of servo ticks
+  transport::DdsConfigOptions dds;  // e.g. the --security fragment (security_config.h)
   // The seat is driven by the live client with the highest strength (topics.h): an instructor
   // takes a trainee's seat over with a higher one and hands it back by stopping.
   int32_t ownership_strength = 0;

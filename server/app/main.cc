@@ -6,6 +6,8 @@
 //                         --domain / --session, for --duration s or until SIGINT/SIGTERM
 
 #include "common/cli/command_line.h"
+#include "common/cli/json_file.h"
+#include "common/transport/security_config.h"
 #include "server/deformation/make_deformation.h"
 #include "server/loop/offline_run.h"
 #include "server/loop/press_path.h"
@@ -38,12 +40,6 @@ nlohmann::json describe(const hvss::scene::SceneMeshes& meshes) {
   for (const auto& o : meshes.objects) add(o);
   add(meshes.tool);
   return {{"objects", objects}};
-}
-
-void write_json(const std::string& file, const nlohmann::json& j) {
-  std::ofstream out(file);
-  if (!out) throw std::runtime_error(file + ": cannot write");
-  out << j.dump(2) << '\n';
 }
 
 // The networked mode. SIGINT/SIGTERM are blocked here, before the first DDS thread exists, so
@@ -81,7 +77,7 @@ int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& 
                          {"last_command_seq", seat.last_command_seq}});
   }
   if (!summary_file.empty()) {
-    write_json(
+    hvss::cli::write_json(
         summary_file,
         {{"mode", "networked"},
          {"domain", options.domain},
@@ -126,9 +122,9 @@ int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& 
       objects.push_back(
           {{"id", m.object_id}, {"name", m.object}, {"step", m.step}, {"positions", m.positions}});
     }
-    write_json(final_mesh_file, {{"step", s.final_mesh_step},
-                                 {"error_bound_m", s.mesh_error_bound_m},
-                                 {"objects", objects}});
+    hvss::cli::write_json(final_mesh_file, {{"step", s.final_mesh_step},
+                                            {"error_bound_m", s.mesh_error_bound_m},
+                                            {"objects", objects}});
   }
   return s.non_finite_steps == 0 ? 0 : 3;
 }
@@ -139,7 +135,7 @@ int main(int argc, char** argv) {
   CLI::App app{"hvss-server: the hybrid collision response on a scene (Li, Gu, Zhang et al.)",
                "hvss-server"};
   std::string scene_file, trajectory = "press_tumour", trace_file, summary_file, log_level = "info";
-  std::string deformation, force, final_mesh_file;
+  std::string deformation, force, final_mesh_file, security_dir;
   bool describe_only = false, offline = false;
   int max_seats = 4;
   hvss::network::NetworkedServerOptions net;
@@ -176,10 +172,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--final-mesh", final_mesh_file,
                  "Networked: write the exact final positions of every object (JSON) at the end");
+  app.add_option("--security", security_dir,
+                 "Networked: DDS Security with this folder's certificates and signed documents "
+                 "(docs/SECURITY.md)");
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
 
   try {
+    if (!security_dir.empty())
+      net.dds.extra_xml = hvss::transport::security_config_xml(security_dir);
     auto scene = hvss::scene::load_scene(scene_file);
     hvss::scene::override_methods(scene, deformation, force);
     const auto meshes = hvss::scene::load_scene_meshes(scene);
@@ -209,23 +210,25 @@ int main(int argc, char** argv) {
         s.steps, s.sim_ms, s.cpu_ms, s.realtime_factor, s.step_us_median, s.step_us_p99,
         s.peak_force_n, 1e3 * s.max_penetration_m);
     if (!summary_file.empty()) {
-      write_json(summary_file, {{"sim_ms", s.sim_ms},
-                                {"cpu_ms", s.cpu_ms},
-                                {"realtime_factor", s.realtime_factor},
-                                {"step_us", {{"median", s.step_us_median}, {"p99", s.step_us_p99}}},
-                                {"steps", s.steps},
-                                {"deformation", sim.deformation_name()},
-                                {"force", sim.force_name()},
-                                {"peak_force_n", s.peak_force_n},
-                                {"max_penetration_m", s.max_penetration_m},
-                                {"non_finite_steps", s.non_finite_steps}});
+      hvss::cli::write_json(summary_file,
+                            {{"sim_ms", s.sim_ms},
+                             {"cpu_ms", s.cpu_ms},
+                             {"realtime_factor", s.realtime_factor},
+                             {"step_us", {{"median", s.step_us_median}, {"p99", s.step_us_p99}}},
+                             {"steps", s.steps},
+                             {"deformation", sim.deformation_name()},
+                             {"force", sim.force_name()},
+                             {"peak_force_n", s.peak_force_n},
+                             {"max_penetration_m", s.max_penetration_m},
+                             {"non_finite_steps", s.non_finite_steps}});
     }
     return s.non_finite_steps == 0 ? 0 : 3;
   } catch (const hvss::deformation::NotImplemented& e) {
     spdlog::error("{}", e.what());
     return 1;
   } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
+    spdlog::error("{}", security_dir.empty() ? std::string(e.what())
+                                             : hvss::transport::security_refusal(e.what()));
     return 1;
   }
 }
