@@ -64,7 +64,7 @@ uint64_t random_client_id() {
 
 struct ClientNetwork::Impl {
   Impl(const ClientNetworkOptions& o, uint64_t id)
-      : domain(o.domain),
+      : domain(o.domain, o.dds),
         participant(domain, o.session),
         commands(participant, o.ownership_strength),
         client_id(id) {

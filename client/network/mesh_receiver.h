@@ -107,6 +107,10 @@ struct MeshSubscriberSnapshot {
   std::vector<ReceivedMesh> meshes;
   std::optional<hvss::v1::SessionState> server_state;  // latest SessionStatus seen
   uint64_t server_step = 0;                            // its server_step
+  double server_rate_hz = 0;                           // its server_rate_hz (step -> time)
+  uint64_t payload_bytes = 0;  // protobuf bytes of every valid keyframe, delta and status received
+  std::string scene;           // its scene name
+  uint32_t seats = 0, seats_connected = 0;  // its seats, and those whose tool is in the scene
 };
 
 class MeshSubscriber {

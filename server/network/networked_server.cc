@@ -84,7 +84,7 @@ class Server {
       : sim_(sim),
         scene_(scene),
         options_(options),
-        domain_(options.domain),
+        domain_(options.domain, options.dds),
         participant_(domain_, options.session),
         seats_(sim.tool_count()),
         inbox_(seats_),

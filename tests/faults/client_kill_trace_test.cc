@@ -59,14 +59,14 @@ TEST_F(ClientKill, TraceReadsBackToTheLastFlush) {
 
   const auto log = dir_ / "tool.log";
   const int check = run_tool("check " + file.string(), log);
-  EXPECT_EQ(check, t.damage() ? 1 : 0) << hvss::testing::Child::read_text(log);
+  EXPECT_EQ(check, t.damage() ? 1 : 0) << hvss::testing::read_text(log);
   if (t.damage()) {
-    EXPECT_NE(hvss::testing::Child::read_text(log).find("at byte " + std::to_string(t.valid_bytes())),
+    EXPECT_NE(hvss::testing::read_text(log).find("at byte " + std::to_string(t.valid_bytes())),
               std::string::npos)
-        << hvss::testing::Child::read_text(log);
+        << hvss::testing::read_text(log);
   }
   ASSERT_EQ(run_tool("csv " + file.string() + " -o " + (dir_ / "killed.csv").string(), log), 0)
-      << hvss::testing::Child::read_text(log);
+      << hvss::testing::read_text(log);
   const auto replay = hvss::device::load_replay_trace(file);
   EXPECT_EQ(replay.time.size(), t.rows());
   const auto from_csv = hvss::device::load_replay_trace(dir_ / "killed.csv");

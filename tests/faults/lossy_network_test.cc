@@ -43,7 +43,7 @@ TEST_P(LossyNetwork, NoNanAndTheMeshConvergesToTheServers) {
     cargs.push_back(a);
   // Only the server is lossy: every packet it sends (data, heartbeats, discovery) may be lost.
   Child server("hvss-server", sargs, dir_ / "server.log",
-                      {{"CYCLONEDDS_URI", lossy_config(per_mille)}});
+               {"CYCLONEDDS_URI=" + lossy_config(per_mille)});
   Child client("hvss-client", cargs, dir_ / "client.log");
   ASSERT_TRUE(server.started() && client.started());
   const auto server_code = server.wait(120s);

@@ -1,9 +1,8 @@
 #pragma once
 // A program of the build (HVSS_BIN_DIR) run as a child process for the tests that start the real
-// binaries (integration, multiseat, faults, ...): stdout and stderr go to a log file, and a child
-// still running when the object goes is killed (SIGKILL) and reaped, so no test leaves a process.
-// Extra environment variables (e.g. a CYCLONEDDS_URI naming a lossy loopback config for one child,
-// tests/faults) are added to, and override, the test's own environment for that child only.
+// binaries (integration, multiseat, security, hosts, ...): stdout and stderr go to a log file, and
+// a child still running when the object goes is killed (SIGKILL) and reaped, so no test leaves a
+// process. Header-only: HVSS_BIN_DIR comes from hvss_add_test.
 
 #include <fcntl.h>
 #include <signal.h>
@@ -14,37 +13,55 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 extern char** environ;
 
 namespace hvss::testing {
 
+// Whole file as text ("" if it cannot be read).
+inline std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 // A child process with stdout and stderr in `log`; killed (SIGKILL) if still running at the end.
+// `env` entries "NAME=VALUE" are set (replacing an inherited value), entries "NAME" remove an
+// inherited variable (e.g. CYCLONEDDS_URI, so the child uses the embedded loopback config).
 class Child {
  public:
+  // `program` of this build (HVSS_BIN_DIR) with its arguments.
   Child(const std::string& program, const std::vector<std::string>& args,
-        const std::filesystem::path& log, const std::map<std::string, std::string>& env = {})
+        const std::filesystem::path& log, const std::vector<std::string>& env = {})
+      : Child(command(program, args), log, env) {}
+
+  // Any command: argv[0] is the executable's path (e.g. /usr/sbin/ip netns exec NS ...).
+  Child(std::vector<std::string> argv_s, const std::filesystem::path& log,
+        const std::vector<std::string>& env = {})
       : log_(log) {
-    std::vector<std::string> argv_s{std::string(HVSS_BIN_DIR) + "/" + program};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    std::vector<char*> argv;
+    std::vector<std::string> env_s;
+    for (char** e = environ; *e; ++e) {
+      const std::string entry(*e);
+      const std::string name = entry.substr(0, entry.find('='));
+      bool replaced = false;
+      for (const auto& x : env) replaced = replaced || x.substr(0, x.find('=')) == name;
+      if (!replaced) env_s.push_back(entry);
+    }
+    for (const auto& x : env) {
+      if (x.find('=') != std::string::npos) env_s.push_back(x);
+    }
+    std::vector<char*> argv, envp;
     for (auto& a : argv_s) argv.push_back(a.data());
     argv.push_back(nullptr);
-    std::vector<std::string> env_s;
-    for (char** e = environ; *e != nullptr; ++e) {
-      const std::string entry(*e);
-      if (!env.contains(entry.substr(0, entry.find('=')))) env_s.push_back(entry);
-    }
-    for (const auto& [name, value] : env) env_s.push_back(name + "=" + value);
-    std::vector<char*> envp;
     for (auto& e : env_s) envp.push_back(e.data());
     envp.push_back(nullptr);
     posix_spawn_file_actions_t actions;
@@ -64,13 +81,23 @@ class Child {
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
 
+  // argv of `program` of this build.
+  static std::vector<std::string> command(const std::string& program,
+                                          const std::vector<std::string>& args) {
+    std::vector<std::string> argv{std::string(HVSS_BIN_DIR) + "/" + program};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return argv;
+  }
+
   bool started() const { return pid_ > 0; }
-  void signal(int sig) const { kill(pid_, sig); }
+  void signal(int sig) const {
+    if (pid_ > 0 && !status_) kill(pid_, sig);
+  }
 
   // Exit code within `timeout`, or nullopt (still running, or killed by a signal: -signal).
   std::optional<int> wait(std::chrono::milliseconds timeout) {
     const auto end = std::chrono::steady_clock::now() + timeout;
-    while (!status_) {
+    while (!status_ && pid_ > 0) {
       int st = 0;
       if (waitpid(pid_, &st, WNOHANG) == pid_) {
         status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -WTERMSIG(st);
@@ -84,19 +111,27 @@ class Child {
 
   std::string log() const { return read_text(log_); }
 
-  // The whole file as text ("" when it cannot be read).
-  static std::string read_text(const std::filesystem::path& file) {
-    std::ifstream in(file);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-
  private:
   std::filesystem::path log_;
   pid_t pid_ = -1;
   std::optional<int> status_;
 };
+
+// Succeeds when `child` ends within `timeout` with exit code `code`; otherwise says what it did,
+// with its log: ASSERT_TRUE(exits_with(server, 0, 30s)).
+inline ::testing::AssertionResult exits_with(Child& child, int code,
+                                             std::chrono::milliseconds timeout) {
+  const auto got = child.wait(timeout);
+  if (!got) {
+    return ::testing::AssertionFailure() << "still running after " << timeout.count() << " ms\n"
+                                         << child.log();
+  }
+  if (*got != code) {
+    return ::testing::AssertionFailure() << "exit code " << *got << ", expected " << code << "\n"
+                                         << child.log();
+  }
+  return ::testing::AssertionSuccess();
+}
 
 inline nlohmann::json read_json(const std::filesystem::path& file) {
   std::ifstream in(file);
