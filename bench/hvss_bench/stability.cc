@@ -28,6 +28,7 @@ constexpr double kJumpShare = 0.25;        // of the run's peak force so far
 constexpr double kJumpFloor = 0.1;         // N
 constexpr int kJumpsToFail = 5;
 constexpr double kSettledEnergy = 1e-6;  // J
+constexpr double kSettleTime = 1.0;      // s at the path's end position, whatever the speed
 
 double thread_cpu_ms() {
   timespec ts{};
@@ -121,7 +122,7 @@ StabilityRun run_stability(const v1::Scene& base, const StabilityCase& c, bool g
   StabilityRun run;
   run.c = c;
   run.explicit_step_limit_s = sim.tissue().model.explicit_step_limit_estimate();
-  const double duration = path.duration() / c.speed;
+  const double duration = path.duration() / c.speed + kSettleTime;
   const double end = end_s > 0 ? std::min(end_s, duration) : duration;
   auto fail = [&](const char* reason, double t) {
     if (!run.stable) return;
@@ -225,8 +226,8 @@ void write_stability_csv(const std::string& file, const std::vector<StabilityRun
     out << r.c.method << ',' << integrator_name(r.c.integrator) << ',' << r.c.dt_s << ','
         << r.c.stiffness_scale << ',' << r.c.speed << ',' << (r.stable ? 1 : 0) << ',' << r.reason
         << ',' << r.fail_time_s << ',' << r.peak_force_n << ',' << r.max_penetration_m << ','
-        << r.max_node_speed << ',' << r.final_kinetic_j << ',' << r.steps << ',' << r.cpu_ms
-        << ',' << r.explicit_step_limit_s << '\n';
+        << r.max_node_speed << ',' << r.final_kinetic_j << ',' << r.steps << ',' << r.cpu_ms << ','
+        << r.explicit_step_limit_s << '\n';
   }
 }
 

@@ -13,7 +13,8 @@
 //   penetration       the tool sank deeper than half its radius into the tissue;
 //   oscillation       the force jumped by more than max(0.1 N, 25 % of its peak) between two
 //                     steps at least 5 times (chatter the smoothing cannot hide);
-//   not_settled       the tissue still had kinetic energy > 1e-6 J at the end of the final hold.
+//   not_settled       the tissue still had kinetic energy > 1e-6 J after 1 s at the path's end
+//                     (the path, run `speed` times faster, then 1 s held at its last point).
 // The stiffness axis scales the method's own contact stiffness: the penalty k (penalty
 // deformation) or the insert-spring k (insert-spring deformation); the contact surface has no
 // contact stiffness of its own (it places the nodes), so its axis scales the tissue's Young's
@@ -62,7 +63,7 @@ struct StabilitySpec {
   // kidney's stable explicit step is ~0.9 us (explicit_step_limit_s), 4500 sub-steps per server
   // step, so every practical Verlet step fails at once (hvss-bench stability --verlet-dt 1e-4).
   std::vector<std::pair<v1::Integrator, double>> steps{{v1::IMPLICIT_EULER, 0.004},
-                                                        {v1::IMPLICIT_EULER, 0.001}};
+                                                       {v1::IMPLICIT_EULER, 0.001}};
   std::vector<double> speeds{1, 3};
 };
 
@@ -71,7 +72,7 @@ std::vector<StabilityCase> stability_cases(const StabilitySpec& spec);
 StabilityCase method_case(const std::string& method);
 
 // `guard`: run with the server's stability guard on (the running system) instead of off.
-// `end_s`: stop after this much path time (0: the whole path, including the final hold).
+// `end_s`: stop after this much time (0: the whole path and the 1 s settling hold).
 StabilityRun run_stability(const v1::Scene& scene, const StabilityCase& c, bool guard = false,
                            double end_s = 0);
 std::vector<StabilityRun> run_stability_sweep(const v1::Scene& scene,

@@ -28,12 +28,29 @@ hvss::v1::Scene scene() {
   return hvss::scene::load_scene(kScene);
 }
 
-TEST(StabilityEnvelope, EveryMethodIsStableAtTheScenesSettings) {
+// Inside: the whole path (press, stroke, withdraw, settle) at the scene's settings; the contact
+// surface with the deformable-model force only on a 4 x softer tissue (see below).
+TEST(StabilityEnvelope, EveryMethodHasAStablePointOnTheWholePath) {
   for (const char* m : {"penalty", "contact_surface", "insert_spring", "paper"}) {
-    const auto r = run_stability(scene(), method_case(m), false, kPressAndStroke);
+    auto c = method_case(m);
+    if (c.method == "contact_surface") c.stiffness_scale = 0.25;
+    const auto r = run_stability(scene(), c);
     EXPECT_TRUE(r.stable) << m << ": " << r.reason << " at t=" << r.fail_time_s;
     EXPECT_GT(r.peak_force_n, 0.02) << m << " never pressed";
   }
+}
+
+// Outside: at the scene's tissue stiffness the contact surface with the deformable-model force is
+// stable while the tool presses and strokes, and chatters when it withdraws (the held patch lets
+// go in jumps of > 0.1 N): Table I's "moderate" stability of the contact surface.
+TEST(StabilityEnvelope, ContactSurfaceWithDeformableModelChattersOnWithdrawal) {
+  const auto pressing =
+      run_stability(scene(), method_case("contact_surface"), false, kPressAndStroke - 0.1);
+  EXPECT_TRUE(pressing.stable) << pressing.reason << " at t=" << pressing.fail_time_s;
+  const auto whole = run_stability(scene(), method_case("contact_surface"));
+  EXPECT_FALSE(whole.stable);
+  EXPECT_EQ(whole.reason, "oscillation");
+  EXPECT_GE(whole.fail_time_s, kPressAndStroke - 0.1);
 }
 
 // The penalty spring 16 x stiffer (4800 N/m) chatters at the 250 Hz server step: the force jumps
