@@ -9,6 +9,7 @@ add_library(hvss_client STATIC
   device/replay_device.cc
   device/simulated_phantom.cc
   render/local_contact_model.cc
+  render/stiffness_limit.cc
   servo/feedback_watchdog.cc
   servo/force_safety.cc
   servo/passivity_controller.cc

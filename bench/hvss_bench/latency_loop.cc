@@ -65,6 +65,9 @@ netsim::DelayLineConfig line_config(const LatencyCase& c, const LatencyOptions& 
 servo::ServoConfig servo_config(Strategy s, const LatencyOptions& o, double server_period_s) {
   servo::ServoConfig c;  // the client's defaults (hvss-client) unless the strategy says otherwise
   c.map_enabled = o.map;
+  if (o.model_fade_ticks > 0) c.model_fade_ticks = o.model_fade_ticks;
+  if (o.common_force_follow_s >= 0) c.common_force_follow_s = o.common_force_follow_s;
+  c.limit_rendered_stiffness = o.limit_rendered_stiffness;
   switch (s) {
     case Strategy::naive:
       // Hold the last response force: the paper's response-force path with a one-tick "ramp",
@@ -212,6 +215,9 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
   // The server side, as server/network/networked_server.cc does it per step.
   network::ContactStiffnessSettings stiffness_settings;
   stiffness_settings.prior_n_per_m = scene.methods().penalty_stiffness_n_per_m();
+  stiffness_settings.source = o.stiffness_source == "secant"    ? network::StiffnessSource::secant
+                              : o.stiffness_source == "bounded" ? network::StiffnessSource::bounded
+                                                                : network::StiffnessSource::method;
   network::ContactStiffnessEstimator stiffness(stiffness_settings);
   v1::LocalContactModel wire_model;
   const auto server_period_ns = static_cast<std::int64_t>(std::llround(sim.period() * 1e9));
@@ -223,6 +229,7 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
   LatencyRun run;
   run.c = c;
   run.device_force.reserve(ticks);
+  if (o.keep_trace) run.trace.reserve(ticks);
   std::vector<double> magnitude;
   magnitude.reserve(ticks);
   bool finite = true;
@@ -238,6 +245,7 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
       loop.feedback_input().publish(*fb);
     }
     const servo::TraceRow& row = loop.tick(now);
+    if (o.keep_trace) run.trace.push_back(row);
     const Eigen::Vector3d force(row.device[0], row.device[1], row.device[2]);
     // Passivity observer on the real port, independent of the strategy's own guard: the force
     // the mechanism held over the period that just ran times the velocity over that period (the
@@ -271,8 +279,14 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
       fb.command_device_time_ns = latest_command.device_time_ns;
       fb.server_time_ns = next_server_ns;
       fb.force = {r.force.x(), r.force.y(), r.force.z()};
-      network::fill_contact_model(r, stiffness.update(r), radius, wire_model);
+      const Eigen::Matrix3d& s = stiffness.update(r);
+      network::fill_contact_model(r, s, radius, wire_model);
       fb.model = to_servo(wire_model);
+      if (o.keep_trace) {
+        const Eigen::Vector3d n = fb.model.n();
+        run.server_trace.push_back({static_cast<double>(next_server_ns) * 1e-9, latest_command.seq,
+                                    r.tool, r.force, fb.model.valid, n.dot(s * n)});
+      }
       if (down.push(next_server_ns, fb) == netsim::PushResult::lost) ++run.feedback_lost;
       next_server_ns += server_period_ns;
     }

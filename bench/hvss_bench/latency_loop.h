@@ -18,6 +18,7 @@
 // Everything is deterministic for a case and a seed: the delay lines draw from seeded generators,
 // the simulation has a fixed period and the device steps exactly one period per write.
 
+#include "client/servo/servo_loop.h"
 #include "hvss/v1/scene.pb.h"
 #include "server/scene/scene_meshes.h"
 
@@ -51,7 +52,23 @@ struct LatencyOptions {
   double duration_s = 0;  // how long it runs (s); 0: to the end of the path
   bool map = true;        // the client's map step (Eq. 1 corrected), as hvss-client runs it
   std::uint64_t seed = 1;
-  double loss_burst_messages = 4;  // mean length of a Gilbert-Elliott loss burst (messages)
+  double loss_burst_messages = 4;     // mean length of a Gilbert-Elliott loss burst (messages)
+  int model_fade_ticks = 0;           // the local model's cross-fade; 0: the client's default
+  double common_force_follow_s = -1;  // the map's commonForce follower; < 0: the client's default
+  bool limit_rendered_stiffness = true;
+  std::string stiffness_source = "method";  // server/network/feedback_model.h StiffnessSource  //
+                                            // client/render/stiffness_limit.h (as the client does)
+  bool keep_trace = false;                  // keep the per-tick servo rows and per-step server rows
+};
+
+// One server step as the run saw it (LatencyRun::server_trace).
+struct ServerStepRow {
+  double time_s = 0;                                // virtual time the step ran at
+  std::uint64_t command_seq = 0;                    // the command it used (0: none yet)
+  Eigen::Vector3d tool = Eigen::Vector3d::Zero();   // m
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  // response force, N
+  bool model_valid = false;
+  double normal_stiffness_n_per_m = 0;  // n^T S n of the local model sent
 };
 
 struct LatencyRun {
@@ -72,6 +89,8 @@ struct LatencyRun {
   std::uint64_t commands_lost = 0, feedback_lost = 0, watchdog_timeouts = 0, guard_ticks = 0;
   double seconds = 0;                         // wall time of the run (informative only)
   std::vector<Eigen::Vector3d> device_force;  // per servo tick, N (for the RMS error)
+  std::vector<servo::TraceRow> trace;         // per servo tick (LatencyOptions::keep_trace)
+  std::vector<ServerStepRow> server_trace;    // per server step (LatencyOptions::keep_trace)
 };
 
 // Verdict thresholds (latency_loop.cc explains each).

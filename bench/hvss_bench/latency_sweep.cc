@@ -1,5 +1,6 @@
 #include "bench/hvss_bench/latency_sweep.h"
 
+#include "client/servo/trace_writer.h"
 #include "server/scene/scene_meshes.h"
 
 #include <spdlog/spdlog.h>
@@ -129,6 +130,36 @@ void write_csv(const std::filesystem::path& file, const std::vector<LatencyRun>&
         << r.commands_lost << ',' << r.feedback_lost << ',' << r.watchdog_timeouts << ','
         << r.guard_ticks << '\n';
   }
+}
+
+std::vector<std::filesystem::path> write_traces(const std::string& prefix,
+                                                const std::vector<LatencyRun>& runs) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& r : runs) {
+    if (r.trace.empty()) continue;
+    char name[128];
+    std::snprintf(name, sizeof name, "%s_%gms_%gms_%g", to_string(r.c.strategy), r.c.delay_s * 1e3,
+                  r.c.jitter_s * 1e3, r.c.loss);
+    const std::filesystem::path client = prefix + name + ".csv";
+    const std::filesystem::path server = prefix + name + "_server.csv";
+    std::ofstream out(client);
+    if (!out) throw std::runtime_error(client.string() + ": cannot write");
+    out << servo::kTraceHeader << '\n';
+    for (const auto& row : r.trace) servo::write_trace_row(out, row);
+    std::ofstream sv(server);
+    if (!sv) throw std::runtime_error(server.string() + ": cannot write");
+    sv.precision(9);
+    sv << "t_s,command_seq,tool_x_m,tool_y_m,tool_z_m,force_x_n,force_y_n,force_z_n,model_valid,"
+          "normal_stiffness_n_per_m\n";
+    for (const auto& s : r.server_trace) {
+      sv << s.time_s << ',' << s.command_seq << ',' << s.tool.x() << ',' << s.tool.y() << ','
+         << s.tool.z() << ',' << s.force.x() << ',' << s.force.y() << ',' << s.force.z() << ','
+         << (s.model_valid ? 1 : 0) << ',' << s.normal_stiffness_n_per_m << '\n';
+    }
+    files.push_back(client);
+    files.push_back(server);
+  }
+  return files;
 }
 
 std::string format_table(const std::vector<LatencyRun>& runs) {

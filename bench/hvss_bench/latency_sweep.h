@@ -37,5 +37,10 @@ nlohmann::ordered_json to_json(const std::vector<LatencyRun>& runs);
 // The same columns (variance as variance_x/y/z), then the diagnostics.
 void write_csv(const std::filesystem::path& file, const std::vector<LatencyRun>& runs);
 std::string format_table(const std::vector<LatencyRun>& runs);
+// Per run with a kept trace (LatencyOptions::keep_trace): PREFIX<strategy>_<delay>ms_<jitter>ms_
+// <loss>.csv (the client's servo trace, client/servo/trace_writer.h columns) and the same name
+// with _server.csv (one row per server step). Returns the files written.
+std::vector<std::filesystem::path> write_traces(const std::string& prefix,
+                                                const std::vector<LatencyRun>& runs);
 
 }  // namespace hvss::bench

@@ -73,6 +73,23 @@ int main(int argc, char** argv) {
                    "--start 1.3 --duration 1.5)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
+  latency
+      ->add_option("--fade-ticks", lat.model_fade_ticks,
+                   "Local model cross-fade, servo ticks (0: the client's default)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  latency
+      ->add_option("--common-force-follow", lat.common_force_follow_s,
+                   "Time constant (s) of the map's commonForce follower (-1: the client's "
+                   "default, 0: none)")
+      ->check(CLI::Range(-1.0, 10.0))
+      ->capture_default_str();
+  latency->add_option("--stiffness", lat.stiffness_source, "Local model stiffness source")
+      ->check(CLI::IsMember({"method", "secant", "bounded"}))
+      ->capture_default_str();
+  bool no_stiffness_limit = false;
+  latency->add_flag("--no-stiffness-limit", no_stiffness_limit,
+                    "Render the local model's stiffness unlimited by the map's gain");
   latency->add_flag("--no-map", no_map, "Render forces unscaled (no map step)");
   latency->add_option("--seed", lat.seed, "Seed of the delay lines")->capture_default_str();
   latency->add_option("--jobs", jobs, "Runs in parallel (threads)")
@@ -80,6 +97,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   latency->add_flag("--json", json, "Print one JSON object {\"runs\":[...]} instead of the table");
   latency->add_option("--csv", csv_file, "Also write the table as CSV to this file");
+  std::string trace_prefix;
+  latency->add_option("--trace-prefix", trace_prefix,
+                      "Also write every run's servo trace and server steps as CSV files named "
+                      "PREFIX<strategy>_<delay>ms_<jitter>ms_<loss>[_server].csv");
   latency->fallthrough();
 
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
@@ -96,8 +117,11 @@ int main(int argc, char** argv) {
       for (const auto& s : strategies)
         sweep.strategies.push_back(hvss::bench::strategy_from_string(s));
       lat.map = !no_map;
+      lat.limit_rendered_stiffness = !no_stiffness_limit;
+      lat.keep_trace = !trace_prefix.empty();
       const auto runs = hvss::bench::run_sweep(scene, hvss::bench::sweep_cases(sweep), lat, jobs);
       if (!csv_file.empty()) hvss::bench::write_csv(csv_file, runs);
+      if (!trace_prefix.empty()) hvss::bench::write_traces(trace_prefix, runs);
       std::cout << (json ? hvss::bench::to_json(runs).dump() + "\n"
                          : hvss::bench::format_table(runs));
     }

@@ -1,5 +1,6 @@
 #include "client/servo/servo_loop.h"
 
+#include "client/render/stiffness_limit.h"
 #include "common/stats/percentile.h"
 
 #include <time.h>
@@ -59,7 +60,14 @@ ServoLoop::ServoLoop(device::HapticDevice& device, const ServoConfig& config, Co
       smoother_(config.smooth_steps),
       watchdog_(config.watchdog),
       passivity_(passivity_config(device, config)),
-      safety_(safety_config(device, config)) {}
+      safety_(safety_config(device, config)),
+      max_stiffness_(device.limits().max_stiffness),
+      followed_common_force_(map_.common_force()) {
+  if (!std::isfinite(config.common_force_follow_s) || config.common_force_follow_s < 0)
+    throw std::invalid_argument("ServoConfig: common_force_follow_s must be finite and >= 0");
+  if (config.common_force_follow_s > 0)
+    follow_alpha_ = -std::expm1(-period_ / config.common_force_follow_s);
+}
 
 void ServoLoop::accept(const Feedback& fb, std::int64_t now_ns) noexcept {
   last_feedback_seq_ = fb.seq;
@@ -79,7 +87,12 @@ void ServoLoop::accept(const Feedback& fb, std::int64_t now_ns) noexcept {
   watchdog_.feedback(now_ns);  // a bad packet is no sign of a live server
   const bool local = config_.use_local_model && fb.model.valid;
   // Local-model path: fade to the new model (or out, to no force).
-  blender_.set_target(local ? fb.model : render::LocalContactModel{});
+  // The felt stiffness is the map's slope times the model's: keep it within the device's.
+  const double gain = config_.map_enabled ? map_.slope_at_zero() : 1.0;
+  blender_.set_target(!local ? render::LocalContactModel{}
+                      : config_.limit_rendered_stiffness
+                          ? render::limit_stiffness(fb.model, gain, max_stiffness_)
+                          : fb.model);
   // Response-force path: Algorithm II, one submit per new packet (zero while the model renders).
   response_force_ = local ? Eigen::Vector3d::Zero() : vec(fb.force);
   mapped_response_ = map(response_force_);
@@ -106,7 +119,13 @@ const TraceRow& ServoLoop::tick(std::int64_t now_ns) noexcept {
   const Eigen::Vector3d local = blender_.evaluate(state.position);
   const Eigen::Vector3d response = local + response_force_;
   common_force_.add(response, period_);
-  if (config_.adaptive_common_force) map_.set_common_force(common_force_.common_force());
+  if (config_.adaptive_common_force) {
+    // First-order lag in log c (exact discretisation): the map's gain 1/c never jumps.
+    const double target = common_force_.common_force();
+    if (std::isfinite(target) && target > 0)
+      followed_common_force_ *= std::exp(follow_alpha_ * std::log(target / followed_common_force_));
+    map_.set_common_force(followed_common_force_);
+  }
   const Eigen::Vector3d mapped_local = map(local);
   const Eigen::Vector3d smoothed = smoother_.tick();
 

@@ -11,7 +11,11 @@
 //    (render::ContactModelBlender, model_fade_ticks), evaluated at the current device position
 //    every tick and mapped. It is NOT passed through the smoother: the smoother is a ramp of
 //    stepAmount (64) ticks and acts as a 64 ms lag, and a lag inside the stiff position loop of a
-//    wall makes it oscillate. Jumps between models are removed by the cross-fade instead.
+//    wall makes it oscillate. Jumps between models are removed by the cross-fade instead. The
+//    map multiplies the model's stiffness by up to its slope at zero, so each model's stiffness
+//    is first scaled to keep that product within the device's (client/render/stiffness_limit.h),
+//    and the map's commonForce follows its estimate through a lag (common_force_follow_s) so the
+//    map's gain never steps.
 //  * RESPONSE FORCE (no valid model, or use_local_model off = the paper's pipeline): the packet's
 //    response force is mapped and submitted to the ForceSmoother ONLY when a NEW feedback seq
 //    arrives; the smoother ticks every servo tick (Algorithm II as intended, PAPER.md).
@@ -60,6 +64,14 @@ struct ServoConfig {
   haptics::ForceMapConfig map;
   bool adaptive_common_force = true;
   haptics::CommonForceEstimatorConfig common_force;
+  // The map follows the estimate through a first-order lag in log c with this time constant
+  // (s; 0: at once). The estimate jumps (fallback -> first estimate, mode hopping between
+  // histogram bins) and the map's gain is 1/c: on the local-model path, which has no smoother, a
+  // jump of c is a force step of the same ratio on the device (docs/LATENCY.md).
+  double common_force_follow_s = 0.05;
+  // Local model path: the model's stiffness is scaled so that the map's slope times it stays
+  // within the device's max_stiffness (client/render/stiffness_limit.h).
+  bool limit_rendered_stiffness = true;
   int smooth_steps = haptics::ForceSmoother::kDefaultStepAmount;
   double max_force_rate = 1.0;  // N/ms (force_safety.h); max force comes from device.limits()
   bool watchdog_enabled = false;
@@ -131,6 +143,9 @@ class ServoLoop {
   ForceSafety safety_;
   haptics::ForceVarianceAccumulator variance_;
 
+  Eigen::Vector3d max_stiffness_;  // the device's, N/m per axis
+  double follow_alpha_ = 1;        // per-tick step of the common-force follower
+  double followed_common_force_;   // what the map uses, N
   std::uint64_t ticks_ = 0;
   std::uint64_t last_feedback_seq_ = 0;
   std::int64_t last_receive_ns_ = 0;

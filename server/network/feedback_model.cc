@@ -62,7 +62,7 @@ const Eigen::Matrix3d& ContactStiffnessEstimator::update(const loop::StepResult&
   f_prev_ = step.force;
   have_previous_ = true;
 
-  if (step.tool_stiffness) {
+  if (step.tool_stiffness && settings_.source == StiffnessSource::method) {
     // The force method's own tangent (ForceMethod::tool_stiffness): used as it is, symmetrised
     // and projected like the estimate; the secant above keeps learning for when it is absent.
     s_ = project_to_device(*step.tool_stiffness, settings_.device_max_n_per_m);
@@ -76,6 +76,13 @@ const Eigen::Matrix3d& ContactStiffnessEstimator::update(const loop::StepResult&
   const Eigen::Matrix3d k =
       (a_ + lambda * k0) * (b_ + lambda * Eigen::Matrix3d::Identity()).inverse();
   s_ = project_to_device(-k, settings_.device_max_n_per_m);
+  if (step.tool_stiffness && settings_.source == StiffnessSource::bounded) {
+    // The frozen tangent bounds the relaxed slope along the normal, where the force acts; a
+    // uniform scale keeps the secant's directions (there is no unique PSD-order minimum).
+    const Eigen::Matrix3d t = project_to_device(*step.tool_stiffness, settings_.device_max_n_per_m);
+    const double sn = n.dot(s_ * n), tn = n.dot(t * n);
+    if (sn > tn && sn > 0) s_ *= std::max(0.0, tn) / sn;
+  }
   if (!s_.allFinite()) s_.setZero();  // never send a non-finite model
   return s_;
 }

@@ -13,14 +13,22 @@
 // No contact, or a contact with no force (no direction to build n from): valid = false and the
 // client fades its force to zero.
 //
-// Where S comes from: the stiffness the user should feel is dF/dx of the force method actually
-// running. When the method reports it (loop::StepResult::tool_stiffness, from
+// Where S comes from: what the client needs is how the server's force will change over the
+// next round trip as the tool moves, which with a network in between is tens to hundreds of
+// milliseconds of motion, not one step. By default (StiffnessSource::bounded) S is therefore the
+// least-squares secant of the force over the tool's recent motion below -- the quasi-static
+// slope, tissue relaxation included -- with its normal stiffness n^T S n bounded above by the
+// force method's own tangent when the method reports one (loop::StepResult::tool_stiffness, from
 // ForceMethod::tool_stiffness: penalty, the sum of its contacts' k r r^T / k b n n^T; insert
-// spring, k per sticking spring and k across the slip direction per slipping one), S is that
-// tangent, symmetrised and projected into the device limits as below. Otherwise (deformable
-// model: its frozen-state tangent is 0, the felt stiffness is the tissue's compliance) S is
-// estimated from what every method gives, (tool, force) per step: the least-squares secant of
-// the force over the tool's recent motion:
+// spring, k per sticking spring and k across the slip direction per slipping one): that tangent
+// holds the tissue frozen, so the relaxed slope cannot exceed it. The frozen tangent itself
+// (StiffnessSource::method, what issue #4 sent) predicts one step well but a round trip badly:
+// stroking along the tumour the penalty contact's tangent leans with the force direction while
+// the dimple travels with the tool, so the delayed model released a contact the server still
+// held, and the 50-ms sweep's force RMS error was 0.24 of the 0-ms peak against 0.13 with the
+// secant (docs/LATENCY.md, "What was wrong"). Deformable model: no tangent (its frozen-state
+// tangent is 0; the felt stiffness is the tissue's compliance), the secant alone. The secant,
+// from what every method gives, (tool, force) per step:
 //   minimise  sum_i w_i |df_i - K dx_i|^2 + lambda |K - K_0|^2      (dx_i, df_i: step to step)
 //   K = (A + lambda K_0)(B + lambda I)^-1,  A = sum w df dx^T,  B = sum w dx dx^T
 //  * forgetting by DISTANCE travelled, w = exp(-(travel since the sample) / memory_m), not by time:
@@ -51,7 +59,15 @@
 
 namespace hvss::network {
 
+// Which stiffness the model carries (see "Where S comes from" above).
+enum class StiffnessSource {
+  method,   // the force method's own tangent when it has one, else the secant (issue #4)
+  secant,   // the secant always
+  bounded,  // the secant, its normal stiffness at most the method's tangent's (the default)
+};
+
 struct ContactStiffnessSettings {
+  StiffnessSource source = StiffnessSource::bounded;
   double prior_n_per_m = 300;  // k_0 along the normal until motion has informed the estimate
   double memory_m = 1e-3;      // travel over which old samples fade (e^-1)
   // sqrt(lambda): the prior weighs as much as one step of this much motion. Small, because the

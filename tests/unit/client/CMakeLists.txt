@@ -8,6 +8,7 @@ hvss_add_test(NAME client_test
     replay_device_test.cc
     make_device_test.cc
     local_contact_model_test.cc
+    stiffness_limit_test.cc
     force_safety_test.cc
     servo_loop_test.cc
     client_app_test.cc

@@ -138,11 +138,17 @@ TEST(ServoLoop, AWallBeyondTheStabilityLimitChattersSoTheStabilityTestCanFail) {
   // is lifted here so the chatter is not masked by derating.
   SimulatedPhantomConfig cool;
   cool.continuous_force = cool.peak_force;
-  const auto stable = run_wall(cool, unmapped(), press(kFloorY - 0.010, 0.3), 2.0, kWallStiffness);
-  const auto chatter = run_wall(cool, unmapped(), press(kFloorY - 0.010, 0.3), 2.0, 40000.0);
+  // The client's own stiffness limit (client/render/stiffness_limit.h) is off here: it would
+  // render the 40 N/mm model at the device's 2.35 N/mm (checked below).
+  ServoConfig unlimited = unmapped();
+  unlimited.limit_rendered_stiffness = false;
+  const auto stable = run_wall(cool, unlimited, press(kFloorY - 0.010, 0.3), 2.0, kWallStiffness);
+  const auto chatter = run_wall(cool, unlimited, press(kFloorY - 0.010, 0.3), 2.0, 40000.0);
   EXPECT_LT(swing(stable, 1.0, 2.0), 0.05e-3);
   EXPECT_GT(swing(chatter, 1.0, 2.0), 0.2e-3);
   EXPECT_GT(swing(chatter, 1.0, 2.0), 10 * swing(stable, 1.0, 2.0));
+  const auto limited = run_wall(cool, unmapped(), press(kFloorY - 0.010, 0.3), 2.0, 40000.0);
+  EXPECT_LT(swing(limited, 1.0, 2.0), 0.05e-3);
 }
 
 // A device held still at `y` (a replay of a constant position).

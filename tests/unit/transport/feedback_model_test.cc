@@ -167,12 +167,13 @@ TEST(ContactStiffness, ProjectionKeepsWhatIsAlreadyInside) {
   EXPECT_TRUE(project_to_device(s, kDevice).isApprox(s, 1e-12));
 }
 
-// Issue #4: a force method that reports its tangent (loop::StepResult::tool_stiffness) is used
-// as reported, symmetrised and projected; without one the secant estimate is the fallback.
+// Issue #4 (StiffnessSource::method): a force method that reports its tangent
+// (loop::StepResult::tool_stiffness) is used as reported, symmetrised and projected; without one
+// the secant estimate is the fallback.
 TEST(ContactStiffness, UsesTheForceMethodsOwnStiffnessWhenReported) {
   Field field;
   field.s_true = 800.0 * Eigen::Vector3d::UnitZ() * Eigen::Vector3d::UnitZ().transpose();
-  ContactStiffnessEstimator est;
+  ContactStiffnessEstimator est({.source = StiffnessSource::method});
   run(est, field, 400);  // the secant has learnt the field
   loop::StepResult r = field.at(field.x0);
   Eigen::Matrix3d reported;
@@ -190,6 +191,25 @@ TEST(ContactStiffness, UsesTheForceMethodsOwnStiffnessWhenReported) {
   // No report: back to the secant, which kept learning meanwhile (~800 N/m along z).
   r.tool_stiffness.reset();
   EXPECT_NEAR(est.update(r)(2, 2), 800.0, 40.0);
+}
+
+// Issue #5 (the default, StiffnessSource::bounded): the secant is sent, its normal stiffness
+// bounded by a reported tangent (the frozen tissue is at least as stiff as the relaxed one).
+TEST(ContactStiffness, BoundedSendsTheSecantCappedByTheMethodsTangent) {
+  Field field;
+  field.s_true = 800.0 * Eigen::Vector3d::UnitZ() * Eigen::Vector3d::UnitZ().transpose();
+  ContactStiffnessEstimator est;
+  ASSERT_EQ(est.settings().source, StiffnessSource::bounded);
+  run(est, field, 400);
+  loop::StepResult r = field.at(field.x0);
+  r.tool_stiffness = 1400.0 * Eigen::Matrix3d::Identity();  // stiffer: the secant goes out
+  EXPECT_NEAR(est.update(r)(2, 2), 800.0, 40.0);
+  r.tool_stiffness = 500.0 * Eigen::Matrix3d::Identity();  // softer: caps the normal stiffness
+  const Eigen::Vector3d n = r.force.normalized();
+  EXPECT_NEAR(n.dot(est.update(r) * n), 500.0, 1e-6);
+  EXPECT_TRUE(within_device(est.stiffness()));
+  r.tool_stiffness = Eigen::Matrix3d::Constant(std::nan(""));  // never reaches the wire
+  EXPECT_TRUE(est.update(r).allFinite());
 }
 
 TEST(FillContactModel, ValidContactCarriesMinusTheStiffness) {
