@@ -55,10 +55,9 @@ struct LatencyOptions {
   double loss_burst_messages = 4;     // mean length of a Gilbert-Elliott loss burst (messages)
   int model_fade_ticks = 0;           // the local model's cross-fade; 0: the client's default
   double common_force_follow_s = -1;  // the map's commonForce follower; < 0: the client's default
-  bool limit_rendered_stiffness = true;
-  std::string stiffness_source = "method";  // server/network/feedback_model.h StiffnessSource  //
-                                            // client/render/stiffness_limit.h (as the client does)
-  bool keep_trace = false;                  // keep the per-tick servo rows and per-step server rows
+  bool limit_rendered_stiffness = true;      // client/render/stiffness_limit.h (as the client does)
+  std::string stiffness_source = "bounded";  // server/network/feedback_model.h StiffnessSource
+  bool keep_trace = false;  // keep the per-tick servo rows and per-step server rows
 };
 
 // One server step as the run saw it (LatencyRun::server_trace).
