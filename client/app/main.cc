@@ -27,6 +27,7 @@
 #include "client/servo/servo_loop.h"
 #include "client/servo/trace_writer.h"
 #include "common/cli/command_line.h"
+#include "common/netsim/netsim_flags.h"
 #include "server/loop/press_path.h"
 #include "server/scene/scene_loader.h"
 #include "server/scene/scene_meshes.h"
@@ -196,9 +197,15 @@ int main(int argc, char** argv) {
   app.add_flag("--no-guard", no_guard,
                "Networked: no feedback watchdog and passivity guard (issue #5; on by default "
                "with --server)");
+  hvss::netsim::NetsimFlags netsim_flags;
+  hvss::netsim::add_netsim_flags(app, netsim_flags, {"both", "in", "out"});
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   if (!mesh_out.empty()) mesh = true;
+  if (netsim_flags.given && !server) {
+    spdlog::error("--net-* (latency injection) needs --server");
+    return hvss::cli::kUsageError;
+  }
   if (mesh && !server) {
     spdlog::error("--mesh / --mesh-out need --server");
     return hvss::cli::kUsageError;
@@ -243,6 +250,10 @@ int main(int argc, char** argv) {
     std::unique_ptr<hvss::client::ClientNetwork> network;
     std::unique_ptr<hvss::client::MeshSubscriber> meshes;
     if (server) {
+      net.impairment = hvss::netsim::to_impairment(netsim_flags);
+      if (net.impairment.any())
+        spdlog::warn("latency injection (degraded link, issue #5): {}",
+                     hvss::netsim::describe(net.impairment));
       network = std::make_unique<hvss::client::ClientNetwork>(net);
       // Before waiting for the server: its transient-local keyframes arrive during the wait.
       if (mesh) meshes = std::make_unique<hvss::client::MeshSubscriber>(network->participant());

@@ -55,7 +55,9 @@ servo::Feedback to_servo(const transport::Sample<v1::Feedback>& s) {
 
 struct ClientNetwork::Impl {
   explicit Impl(const ClientNetworkOptions& o)
-      : domain(o.domain), participant(domain, o.session), commands(participant) {
+      : domain(o.domain),
+        participant(domain, o.session, {.impairment = o.impairment}),
+        commands(participant) {
     round_trip_us.reserve(kMaxRoundTrips);
   }
 

@@ -16,6 +16,7 @@
 // be a system call in the tick, which the servo loop never makes.
 
 #include "client/servo/servo_messages.h"
+#include "common/netsim/link_impairment.h"
 #include "common/concurrency/spsc_ring.h"
 #include "common/concurrency/triple_buffer.h"
 
@@ -39,6 +40,7 @@ struct ClientNetworkOptions {
   std::string session = "hvss";
   uint32_t seat = 0;
   std::size_t ring_capacity = 256;  // commands; 256 ms of servo ticks
+  netsim::LinkImpairment impairment;  // latency injection on every topic (issue #5); none
 };
 
 struct ClientNetworkStats {

@@ -5,9 +5,10 @@ add_library(hvss_transport
   dds_config.cc
   mesh_codec.cc
   participant.cc
+  delayed_delivery.cc
   raw_endpoint.cc
   topics.cc)
 target_include_directories(hvss_transport PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hvss_transport
-  PUBLIC hvss_proto
+  PUBLIC hvss_proto hvss_netsim
   PRIVATE hvss_envelope_idl CycloneDDS::ddsc)

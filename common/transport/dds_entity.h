@@ -46,7 +46,8 @@ class Entity {
 dds_entity_t check(dds_entity_t rc, const std::string& what);
 
 // QoS of a kind (topics.h table) for topic, writer and reader alike; caller dds_delete_qos().
-dds_qos_t* make_qos(Kind kind);
+// ignore_own: endpoints ignore samples of their own participant (ParticipantOptions).
+dds_qos_t* make_qos(Kind kind, bool ignore_own = false);
 
 }  // namespace hvss::transport::detail
 
@@ -62,6 +63,7 @@ struct Participant::Impl {
   // Declared first so it is destroyed last: the domain outlives its participant.
   std::shared_ptr<Domain::Handle> domain;
   std::string session;
+  ParticipantOptions options;
   detail::Entity participant;
   detail::Entity publisher;
   detail::Entity subscriber;

@@ -13,7 +13,7 @@ dds_entity_t check(dds_entity_t rc, const std::string& what) {
   return rc;
 }
 
-dds_qos_t* make_qos(Kind kind) {
+dds_qos_t* make_qos(Kind kind, bool ignore_own) {
   const TopicQos& q = kind_info(kind).qos;
   dds_qos_t* qos = dds_create_qos();
   if (q.reliable) {
@@ -26,6 +26,7 @@ dds_qos_t* make_qos(Kind kind) {
   dds_qset_durability(qos,
                       q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.history_depth);
+  if (ignore_own) dds_qset_ignorelocal(qos, DDS_IGNORELOCAL_PARTICIPANT);
   // Transient-local is served from the writer's own keep-last history, so the depth above is
   // also what a late joiner receives per instance.
   return qos;
@@ -50,11 +51,12 @@ Domain& Domain::operator=(Domain&&) noexcept = default;
 uint32_t Domain::id() const { return handle_->id; }
 ConfigSource Domain::config_source() const { return handle_->source; }
 
-Participant::Participant(const Domain& domain, std::string session)
+Participant::Participant(const Domain& domain, std::string session, ParticipantOptions options)
     : impl_(std::make_shared<Impl>()) {
   if (!domain.handle_) throw std::invalid_argument("hvss transport: moved-from Domain");
   impl_->domain = domain.handle_;
   impl_->session = std::move(session);
+  impl_->options = std::move(options);
   impl_->participant = detail::Entity(detail::check(
       dds_create_participant(domain.id(), nullptr, nullptr), "dds_create_participant"));
 
@@ -82,5 +84,6 @@ Participant::Participant(Participant&&) noexcept = default;
 Participant& Participant::operator=(Participant&&) noexcept = default;
 const std::string& Participant::session() const { return impl_->session; }
 uint32_t Participant::domain_id() const { return impl_->domain->id; }
+const ParticipantOptions& Participant::options() const { return impl_->options; }
 
 }  // namespace hvss::transport

@@ -17,6 +17,7 @@
 #include <memory>
 #include <string>
 
+#include "common/netsim/link_impairment.h"
 #include "common/transport/dds_config.h"
 
 namespace hvss::transport {
@@ -42,9 +43,19 @@ class Domain {
   std::shared_ptr<Handle> handle_;
 };
 
+struct ParticipantOptions {
+  // Latency injection on every endpoint made from this participant (issue #5): its writers'
+  // envelopes and its readers' samples pass through per-topic delay lines
+  // (netsim/link_impairment.h, delayed_delivery.h). Empty: none (the default).
+  netsim::LinkImpairment impairment;
+  // Readers never receive what this participant's own writers wrote (Cyclone's ignore-local,
+  // participant scope): a relay reads and writes the same topics on one domain.
+  bool ignore_own_samples = false;
+};
+
 class Participant {
  public:
-  Participant(const Domain& domain, std::string session);
+  Participant(const Domain& domain, std::string session, ParticipantOptions options = {});
   ~Participant();
   Participant(Participant&&) noexcept;
   Participant& operator=(Participant&&) noexcept;
@@ -53,6 +64,7 @@ class Participant {
 
   const std::string& session() const;
   uint32_t domain_id() const;
+  const ParticipantOptions& options() const;
 
   struct Impl;  // defined in participant.cc; shared with the endpoints created from it
   const std::shared_ptr<Impl>& impl() const { return impl_; }

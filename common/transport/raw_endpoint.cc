@@ -4,6 +4,7 @@
 
 #include "common/transport/clock.h"
 #include "common/transport/dds_entity.h"
+#include "common/transport/delayed_delivery.h"
 #include "hvss_envelope.h"
 
 namespace hvss::transport {
@@ -22,30 +23,13 @@ bool poll_until(Pred pred, std::chrono::milliseconds timeout) {
   return true;
 }
 
-}  // namespace
-
-struct RawWriter::Impl {
-  std::shared_ptr<Participant::Impl> participant;  // keeps publisher and topic alive
-  Kind kind;
-  Entity writer;
-};
-
-RawWriter::RawWriter(const Participant& participant, Kind kind)
-    : impl_(std::make_unique<Impl>(Impl{participant.impl(), kind, {}})) {
-  dds_qos_t* qos = detail::make_qos(kind);
-  const dds_entity_t w =
-      dds_create_writer(impl_->participant->publisher.get(),
-                        impl_->participant->topics[kind_index(kind)].get(), qos, nullptr);
-  dds_delete_qos(qos);
-  impl_->writer = Entity(detail::check(w, "dds_create_writer"));
+// The line of one endpoint of `kind` for a participant's impairment (link_impairment.h).
+netsim::DelayLineConfig topic_line(const netsim::DelayLineConfig& c, Kind kind) {
+  return netsim::for_topic(c, static_cast<uint32_t>(kind), kind_info(kind).qos.reliable);
 }
 
-RawWriter::~RawWriter() = default;
-RawWriter::RawWriter(RawWriter&&) noexcept = default;
-RawWriter& RawWriter::operator=(RawWriter&&) noexcept = default;
-
-WriteStatus RawWriter::write(const EnvelopeHeader& header, std::span<const std::byte> payload) {
-  if (payload.size() > kind_info(impl_->kind).max_payload_bytes) return WriteStatus::kTooLarge;
+WriteStatus write_envelope(dds_entity_t writer, const EnvelopeHeader& header,
+                           std::span<const std::byte> payload) {
   hvss_Envelope env{};
   env.seat = header.seat;
   env.seq = header.seq;
@@ -56,8 +40,53 @@ WriteStatus RawWriter::write(const EnvelopeHeader& header, std::span<const std::
   // dds_write only reads the buffer and _release=false tells Cyclone it does not own it.
   env.payload._buffer = const_cast<uint8_t*>(reinterpret_cast<const uint8_t*>(payload.data()));
   env.payload._release = false;
-  return dds_write(impl_->writer.get(), &env) == DDS_RETCODE_OK ? WriteStatus::kOk
-                                                                : WriteStatus::kDdsError;
+  return dds_write(writer, &env) == DDS_RETCODE_OK ? WriteStatus::kOk : WriteStatus::kDdsError;
+}
+
+}  // namespace
+
+struct RawWriter::Impl {
+  std::shared_ptr<Participant::Impl> participant;  // keeps publisher and topic alive
+  Kind kind;
+  Entity writer;
+  std::unique_ptr<DelayedDelivery> delayed;  // last: its thread writes through `writer`
+};
+
+RawWriter::RawWriter(const Participant& participant, Kind kind)
+    : impl_(std::make_unique<Impl>(Impl{participant.impl(), kind, {}, {}})) {
+  const auto& options = impl_->participant->options;
+  dds_qos_t* qos = detail::make_qos(kind, options.ignore_own_samples);
+  const dds_entity_t w =
+      dds_create_writer(impl_->participant->publisher.get(),
+                        impl_->participant->topics[kind_index(kind)].get(), qos, nullptr);
+  dds_delete_qos(qos);
+  impl_->writer = Entity(detail::check(w, "dds_create_writer"));
+  if (const auto& out = options.impairment.outbound) {
+    const dds_entity_t entity = impl_->writer.get();
+    impl_->delayed = std::make_unique<DelayedDelivery>(
+        topic_line(*out, kind), [entity](const EnvelopeHeader& h, std::span<const std::byte> p) {
+          return write_envelope(entity, h, p) == WriteStatus::kOk;
+        });
+  }
+}
+
+RawWriter::~RawWriter() = default;
+RawWriter::RawWriter(RawWriter&&) noexcept = default;
+RawWriter& RawWriter::operator=(RawWriter&&) noexcept = default;
+
+WriteStatus RawWriter::write(const EnvelopeHeader& header, std::span<const std::byte> payload) {
+  if (payload.size() > kind_info(impl_->kind).max_payload_bytes) return WriteStatus::kTooLarge;
+  if (impl_->delayed) {
+    // Impaired link: the envelope keeps the time the application wrote it; a message the line
+    // loses is, as on a real lossy link, sent as far as the writer knows.
+    EnvelopeHeader stamped = header;
+    if (stamped.send_stamp_ns == 0) stamped.send_stamp_ns = monotonic_ns();
+    const auto r = impl_->delayed->submit(stamped, payload);
+    return r == netsim::PushResult::full || r == netsim::PushResult::too_large
+               ? WriteStatus::kDdsError
+               : WriteStatus::kOk;
+  }
+  return write_envelope(impl_->writer.get(), header, payload);
 }
 
 Kind RawWriter::kind() const { return impl_->kind; }
@@ -76,6 +105,7 @@ struct RawReader::Impl {
   std::shared_ptr<Participant::Impl> participant;
   Kind kind;
   Handler handler;
+  std::unique_ptr<DelayedDelivery> delayed;  // set: samples reach `handler` through it
   Entity reader;  // last: deleted first, which waits for a listener call in progress
 
   // Cyclone's listener thread; arg is this Impl, which outlives the reader entity.
@@ -93,10 +123,12 @@ struct RawReader::Impl {
         if (!infos[i].valid_data) continue;  // instance state changes (e.g. writer gone)
         const auto* env = static_cast<const hvss_Envelope*>(samples[i]);
         const EnvelopeHeader h{env->seat, env->seq, env->send_stamp_ns, env->kind};
-        self->handler(
-            h, now,
-            std::span<const std::byte>(reinterpret_cast<const std::byte*>(env->payload._buffer),
-                                       env->payload._length));
+        const std::span<const std::byte> payload(
+            reinterpret_cast<const std::byte*>(env->payload._buffer), env->payload._length);
+        if (self->delayed)
+          self->delayed->submit(h, payload);
+        else
+          self->handler(h, now, payload);
       }
       dds_return_loan(rd, samples, n);
       if (n < kBatch) break;
@@ -105,10 +137,21 @@ struct RawReader::Impl {
 };
 
 RawReader::RawReader(const Participant& participant, Kind kind, Handler handler)
-    : impl_(std::make_unique<Impl>(Impl{participant.impl(), kind, std::move(handler), {}})) {
+    : impl_(std::make_unique<Impl>(Impl{participant.impl(), kind, std::move(handler), {}, {}})) {
+  const auto& options = impl_->participant->options;
+  if (const auto& in = options.impairment.inbound) {
+    // Delivered on the line's thread, stamped when delivered: the receive stamp includes the
+    // injected delay, as it would on a slow link.
+    Impl* self = impl_.get();
+    impl_->delayed = std::make_unique<DelayedDelivery>(
+        topic_line(*in, kind), [self](const EnvelopeHeader& h, std::span<const std::byte> p) {
+          self->handler(h, monotonic_ns(), p);
+          return true;
+        });
+  }
   dds_listener_t* listener = dds_create_listener(impl_.get());
   dds_lset_data_available(listener, &Impl::on_data_available);
-  dds_qos_t* qos = detail::make_qos(kind);
+  dds_qos_t* qos = detail::make_qos(kind, options.ignore_own_samples);
   const dds_entity_t r =
       dds_create_reader(impl_->participant->subscriber.get(),
                         impl_->participant->topics[kind_index(kind)].get(), qos, listener);

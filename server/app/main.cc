@@ -6,6 +6,7 @@
 //                         --domain / --session, for --duration s or until SIGINT/SIGTERM
 
 #include "common/cli/command_line.h"
+#include "common/netsim/netsim_flags.h"
 #include "server/deformation/make_deformation.h"
 #include "server/loop/offline_run.h"
 #include "server/loop/press_path.h"
@@ -155,10 +156,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--final-mesh", final_mesh_file,
                  "Networked: write the exact final positions of every object (JSON) at the end");
+  hvss::netsim::NetsimFlags netsim_flags;
+  hvss::netsim::add_netsim_flags(app, netsim_flags, {"both", "in", "out"});
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
+  if (netsim_flags.given && (offline || describe_only)) {
+    spdlog::error("--net-* (latency injection) is for the networked mode");
+    return hvss::cli::kUsageError;
+  }
 
   try {
+    net.impairment = hvss::netsim::to_impairment(netsim_flags);
+    if (net.impairment.any())
+      spdlog::warn("latency injection (degraded link, issue #5): {}",
+                   hvss::netsim::describe(net.impairment));
     auto scene = hvss::scene::load_scene(scene_file);
     hvss::scene::override_methods(scene, deformation, force);
     const auto meshes = hvss::scene::load_scene_meshes(scene);

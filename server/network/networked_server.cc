@@ -80,7 +80,7 @@ class Server {
         scene_(scene),
         options_(options),
         domain_(options.domain),
-        participant_(domain_, options.session),
+        participant_(domain_, options.session, {.impairment = options.impairment}),
         commands_(participant_, {.seat = kSeat, .on_sample = {}}),
         feedback_writer_(participant_),
         status_writer_(participant_),

@@ -20,6 +20,7 @@
 // The caller must have blocked `signals` in every thread (pthread_sigmask before any thread, DDS's
 // included, is created), or they would kill the process instead of ending the run.
 
+#include "common/netsim/link_impairment.h"
 #include "hvss/v1/scene.pb.h"
 #include "server/loop/simulation.h"
 
@@ -39,6 +40,7 @@ struct NetworkedServerOptions {
   double keyframe_interval_s = 1.0;  // periodic keyframes; 0: only at start (and on overflow)
   double mesh_scale_m = 1e-6;        // delta quantization step
   double mesh_threshold_m = 1e-5;    // smallest vertex change a delta sends
+  netsim::LinkImpairment impairment;  // latency injection on every topic (issue #5); none
 };
 
 // One object's exact positions (doubles, x0 y0 z0 x1 ...) at the step of its last mesh message.

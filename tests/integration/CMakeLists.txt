@@ -4,3 +4,9 @@ add_dependencies(server_cli_test hvss-server)
 hvss_add_test(NAME network_loop_test SOURCES network_loop_test.cc
   LIBS nlohmann_json::nlohmann_json TIMEOUT 60 LABELS integration)
 add_dependencies(network_loop_test hvss-server hvss-client)
+target_include_directories(network_loop_test PRIVATE ${PROJECT_SOURCE_DIR})
+# Issue #5: hvss-relay between two domains, and hvss-client's own --net-* flags.
+hvss_add_test(NAME latency_relay_test SOURCES latency_relay_test.cc
+  LIBS nlohmann_json::nlohmann_json TIMEOUT 120 LABELS integration)
+target_include_directories(latency_relay_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(latency_relay_test hvss-server hvss-client hvss-relay)
