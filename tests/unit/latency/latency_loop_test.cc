@@ -58,6 +58,29 @@ TEST_F(LatencyLoopTest, NaiveHoldGeneratesEnergyAt200ms) {
   EXPECT_LT(r.energy_j, -1e-4);
 }
 
+// The 0-ms regression of docs/LATENCY.md ("What was wrong"): on the 500 Hz penalty scene (tens of
+// mN of contact force, so the map's gain reaches ~10) the local model bounced on the tumour with
+// the issue-#4 client (map gain steps, the map's slope times the model's stiffness far above the
+// device's, the frozen-tissue tangent as the model's stiffness). The fixed client renders the
+// same touch with at most a press and a release; the old configuration, same loop, still swings.
+TEST(LatencyRegression, ZeroDelayTouchOnThePenaltySceneDoesNotBounce) {
+  const auto scene =
+      scene::load_scene(std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor_500hz_penalty.pbtxt");
+  const auto meshes = scene::load_scene_meshes(scene);
+  LatencyOptions o;
+  o.start_s = 1.3;
+  o.duration_s = 1.5;
+  const LatencyCase c{Strategy::local_model_guard, 0, 0, 0};
+  const auto fixed = run_latency_case(scene, meshes, c, o);
+  EXPECT_TRUE(fixed.stable) << fixed.reason;
+  EXPECT_LE(fixed.force_swings, 3);
+  o.common_force_follow_s = 0;
+  o.limit_rendered_stiffness = false;
+  o.stiffness_source = "method";
+  const auto old = run_latency_case(scene, meshes, c, o);
+  EXPECT_GE(old.force_swings, 8);  // the negative control: the judge sees the bouncing
+}
+
 TEST(LatencyMetrics, RmsErrorIsRelativeToTheReferencePeak) {
   const std::vector<Eigen::Vector3d> ref{{0, 0, 0}, {0, 0, 2}};
   const std::vector<Eigen::Vector3d> run{{0, 0, 1}, {0, 0, 1}};
