@@ -52,10 +52,11 @@ struct RawWriter::Impl {
   std::unique_ptr<DelayedDelivery> delayed;  // last: its thread writes through `writer`
 };
 
-RawWriter::RawWriter(const Participant& participant, Kind kind)
+RawWriter::RawWriter(const Participant& participant, Kind kind, int32_t ownership_strength)
     : impl_(std::make_unique<Impl>(Impl{participant.impl(), kind, {}, {}})) {
   const auto& options = impl_->participant->options;
   dds_qos_t* qos = detail::make_qos(kind, options.ignore_own_samples);
+  if (kind_info(kind).qos.exclusive_ownership) dds_qset_ownership_strength(qos, ownership_strength);
   const dds_entity_t w =
       dds_create_writer(impl_->participant->publisher.get(),
                         impl_->participant->topics[kind_index(kind)].get(), qos, nullptr);

@@ -20,8 +20,8 @@
 
 namespace {
 
-using hvss::test::Child;
-using hvss::test::read_json;
+using hvss::testing::Child;
+using hvss::testing::read_json;
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 

@@ -6,10 +6,10 @@
 // DDS safety: CYCLONEDDS_URI is removed from the children's environment, so they use the
 // programs' embedded loopback-only configuration (common/transport/dds_config.h).
 
-#include "tests/support/child_process.h"
-
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "tests/support/child_process.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -33,9 +33,9 @@ extern char** environ;
 
 namespace {
 
-using hvss::test::Child;
-using hvss::test::read_json;
 namespace fs = std::filesystem;
+using hvss::testing::Child;
+using hvss::testing::read_json;
 using namespace std::chrono_literals;
 
 const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";

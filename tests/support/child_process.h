@@ -1,9 +1,7 @@
 #pragma once
-// A child process for the integration tests (real processes on real DDS): one of the build's
-// programs (HVSS_BIN_DIR) with stdout and stderr in a log file, killed (SIGKILL) if it is still
-// running when the object goes; and a JSON summary reader.
-
-#include <nlohmann/json.hpp>
+// A program of the build (HVSS_BIN_DIR) run as a child process for the tests that start the real
+// binaries (integration, multiseat, faults, ...): stdout and stderr go to a log file, and a child
+// still running when the object goes is killed (SIGKILL) and reaped, so no test leaves a process.
 
 #include <fcntl.h>
 #include <signal.h>
@@ -20,9 +18,11 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 extern char** environ;
 
-namespace hvss::test {
+namespace hvss::testing {
 
 // A child process with stdout and stderr in `log`; killed (SIGKILL) if still running at the end.
 class Child {
@@ -83,10 +83,10 @@ class Child {
   std::optional<int> status_;
 };
 
-nlohmann::json read_json(const std::filesystem::path& file) {
+inline nlohmann::json read_json(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) return nullptr;
   return nlohmann::json::parse(in, nullptr, false);
 }
 
-}  // namespace hvss::test
+}  // namespace hvss::testing
