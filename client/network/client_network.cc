@@ -65,7 +65,7 @@ uint64_t random_client_id() {
 struct ClientNetwork::Impl {
   Impl(const ClientNetworkOptions& o, uint64_t id)
       : domain(o.domain, o.dds),
-        participant(domain, o.session),
+        participant(domain, o.session, {.impairment = o.impairment}),
         commands(participant, o.ownership_strength),
         client_id(id) {
     round_trip_us.reserve(kMaxRoundTrips);

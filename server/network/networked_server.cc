@@ -82,7 +82,7 @@ class Server {
         scene_(scene),
         options_(options),
         domain_(options.domain, options.dds),
-        participant_(domain_, options.session),
+        participant_(domain_, options.session, {.impairment = options.impairment}),
         seats_(sim.tool_count()),
         inbox_(seats_),
         seat_clients_(std::make_unique<std::atomic<uint64_t>[]>(static_cast<std::size_t>(seats_))),
