@@ -18,6 +18,7 @@
 // be a system call in the tick, which the servo loop never makes.
 
 #include "client/servo/servo_messages.h"
+#include "common/netsim/link_impairment.h"
 #include "common/concurrency/spsc_ring.h"
 #include "common/concurrency/triple_buffer.h"
 #include "common/transport/dds_config.h"
@@ -47,6 +48,7 @@ struct ClientNetworkOptions {
   // takes a trainee's seat over with a higher one and hands it back by stopping.
   int32_t ownership_strength = 0;
   uint64_t client_id = 0;  // 0: a random non-zero id
+  netsim::LinkImpairment impairment;  // latency injection on every topic (issue #5); none
 };
 
 struct ClientNetworkStats {

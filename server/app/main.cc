@@ -7,6 +7,7 @@
 
 #include "common/cli/command_line.h"
 #include "common/cli/json_file.h"
+#include "common/netsim/netsim_flags.h"
 #include "common/transport/security_config.h"
 #include "server/deformation/make_deformation.h"
 #include "server/loop/offline_run.h"
@@ -178,12 +179,22 @@ int main(int argc, char** argv) {
   app.add_option("--security", security_dir,
                  "Networked: DDS Security with this folder's certificates and signed documents "
                  "(docs/SECURITY.md)");
+  hvss::netsim::NetsimFlags netsim_flags;
+  hvss::netsim::add_netsim_flags(app, netsim_flags, {"both", "in", "out"});
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
+  if (netsim_flags.given && (offline || describe_only)) {
+    spdlog::error("--net-* (latency injection) is for the networked mode");
+    return hvss::cli::kUsageError;
+  }
 
   try {
     if (!security_dir.empty())
       net.dds.extra_xml = hvss::transport::security_config_xml(security_dir);
+    net.impairment = hvss::netsim::to_impairment(netsim_flags);
+    if (net.impairment.any())
+      spdlog::warn("latency injection (degraded link, issue #5): {}",
+                   hvss::netsim::describe(net.impairment));
     auto scene = hvss::scene::load_scene(scene_file);
     hvss::scene::override_methods(scene, deformation, force);
     const auto meshes = hvss::scene::load_scene_meshes(scene);
