@@ -1,4 +1,5 @@
-// Lossy traffic (issue #8, Faults): the server's DDS drops a fraction of every packet it sends --
+// Lossy, delayed and reordered traffic (issue #8, Faults). Lossy: the server's DDS drops a
+// fraction of every packet it sends --
 // Cyclone's own loss injection, Internal/Test/XmitLossiness, in a config made from
 // deploy/cyclonedds/loopback.xml (loopback only) -- while the client presses the tumour and
 // rebuilds the server's meshes from keyframes and deltas. Best-effort Feedback is simply lost;
@@ -21,19 +22,38 @@ using hvss::testing::Child;
 using hvss::testing::FaultTest;
 using hvss::testing::read_json;
 
-class LossyNetwork : public FaultTest, public testing::WithParamInterface<int> {};
+// One way of damaging the server's traffic: Cyclone's own loss injection (per mille of every
+// packet the server sends), or the #5 delay line on everything the server writes (common/netsim,
+// hvss-server --net-*: delay, jitter that reorders, loss).
+struct Impairment {
+  const char* name;
+  int xmit_per_mille;                     // Cyclone Internal/Test/XmitLossiness; 0: off
+  std::vector<std::string> server_flags;  // --net-* flags of hvss-server
+  double loss;                            // the share of messages it loses
+};
 
-// Per mille of the server's packets dropped: 10 % and 30 %.
-INSTANTIATE_TEST_SUITE_P(XmitLossiness, LossyNetwork, testing::Values(100, 300));
+class LossyNetwork : public FaultTest, public testing::WithParamInterface<Impairment> {};
+
+INSTANTIATE_TEST_SUITE_P(
+    Faults, LossyNetwork,
+    testing::Values(Impairment{"XmitLossiness10", 100, {}, 0.1},
+                    Impairment{"XmitLossiness30", 300, {}, 0.3},
+                    Impairment{"DelayedReorderedLossy",
+                               0,
+                               {"--net-delay", "20", "--net-jitter", "10", "--net-reorder",
+                                "--net-loss", "0.1", "--net-direction", "out"},
+                               0.1}),
+    [](const testing::TestParamInfo<Impairment>& i) { return std::string(i.param.name); });
 
 TEST_P(LossyNetwork, NoNanAndTheMeshConvergesToTheServers) {
-  const int per_mille = GetParam();
+  const Impairment& impairment = GetParam();
   auto sargs = server_args("5");
   for (const auto& a :
        {std::string("--mesh-rate"), std::string("60"), std::string("--keyframe-interval"),
         std::string("1"), std::string("--summary-json"), (dir_ / "server.json").string(),
         std::string("--final-mesh"), (dir_ / "server_mesh.json").string()})
     sargs.push_back(a);
+  sargs.insert(sargs.end(), impairment.server_flags.begin(), impairment.server_flags.end());
   auto cargs = client_args("8");
   for (const auto& a :
        {std::string("--wait-server"), std::string("60"), std::string("--mesh-wait"),
@@ -41,9 +61,12 @@ TEST_P(LossyNetwork, NoNanAndTheMeshConvergesToTheServers) {
         std::string("--trace"), (dir_ / "client.trace").string(), std::string("--summary-json"),
         (dir_ / "client.json").string()})
     cargs.push_back(a);
-  // Only the server is lossy: every packet it sends (data, heartbeats, discovery) may be lost.
-  Child server("hvss-server", sargs, dir_ / "server.log",
-               {"CYCLONEDDS_URI=" + lossy_config(per_mille)});
+  // Only the server is impaired: with XmitLossiness every packet it sends (data, heartbeats,
+  // discovery) may be lost; the delay line acts on the messages it writes.
+  std::vector<std::string> env;
+  if (impairment.xmit_per_mille > 0)
+    env.push_back("CYCLONEDDS_URI=" + lossy_config(impairment.xmit_per_mille));
+  Child server("hvss-server", sargs, dir_ / "server.log", env);
   Child client("hvss-client", cargs, dir_ / "client.log");
   ASSERT_TRUE(server.started() && client.started());
   const auto server_code = server.wait(120s);
@@ -68,7 +91,7 @@ TEST_P(LossyNetwork, NoNanAndTheMeshConvergesToTheServers) {
   const double sent = s["feedback_sent"].get<double>();
   const double received = c["server"]["feedback_received"].get<double>();
   EXPECT_GT(sent, 100);
-  EXPECT_LT(received, sent * (1.0 - 0.3 * per_mille / 1000.0)) << "no loss was injected?";
+  EXPECT_LT(received, sent * (1.0 - 0.3 * impairment.loss)) << "no loss was injected?";
   EXPECT_GT(received, 0);
   // Lost is not damaged: nothing that arrived failed a check.
   EXPECT_EQ(c["server"]["feedback_dropped"].get<int>(), 0) << c.dump();
@@ -80,7 +103,7 @@ TEST_P(LossyNetwork, NoNanAndTheMeshConvergesToTheServers) {
   // the 16-deep history left an object out of sync until the next keyframe -- the periodic ones
   // while running, the final one at the end (networked_server.h).
   EXPECT_GT(m["deltas_applied"].get<double>(), 10) << m.dump();
-  std::printf("%d per mille: %.0f of %.0f feedback received; mesh: %s\n", per_mille, received, sent,
+  std::printf("%s: %.0f of %.0f feedback received; mesh: %s\n", impairment.name, received, sent,
               m.dump().c_str());
 
   hvss::testing::expect_meshes_match(sm, cm);
