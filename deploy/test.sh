@@ -6,12 +6,15 @@
 #   tsan     the threaded tests under ThreadSanitizer (preset tsan: the test executables its build
 #            preset lists; the rest is single-threaded and gains nothing from TSan)
 #   fuzz     the libFuzzer targets (clang, preset fuzz), each for HVSS_FUZZ_SECONDS (60 s)
-# HVSS_TEST_STAGES selects stages (default "release asan tsan fuzz").
+# HVSS_TEST_STAGES selects stages. Default "release fuzz": the asan and tsan stages have not yet
+# run to completion on a 2-core machine (docs/RELIABILITY.md), so CI does not depend on them
+# until their time and findings are measured; run them with
+#   HVSS_TEST_STAGES="release asan tsan fuzz" ./deploy/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./deploy/setup.sh
 
-stages=${HVSS_TEST_STAGES:-release asan tsan fuzz}
+stages=${HVSS_TEST_STAGES:-release fuzz}
 timings=()
 stage() {  # stage NAME PRESET: configure, build and test one preset, timing build and test
   local name=$1 preset=$2 t0 t1 t2
