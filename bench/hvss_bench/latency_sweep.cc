@@ -1,5 +1,7 @@
 #include "bench/hvss_bench/latency_sweep.h"
 
+#include "common/trace/csv_rows.h"
+
 #include "client/servo/trace_writer.h"
 #include "server/scene/scene_meshes.h"
 
@@ -144,8 +146,8 @@ std::vector<std::filesystem::path> write_traces(const std::string& prefix,
     const std::filesystem::path server = prefix + name + "_server.csv";
     std::ofstream out(client);
     if (!out) throw std::runtime_error(client.string() + ": cannot write");
-    out << servo::kTraceHeader << '\n';
-    for (const auto& row : r.trace) servo::write_trace_row(out, row);
+    trace::write_csv_header(out, servo::trace_columns());
+    for (const auto& row : r.trace) trace::write_csv_row(out, servo::trace_values(row));
     std::ofstream sv(server);
     if (!sv) throw std::runtime_error(server.string() + ": cannot write");
     sv.precision(9);
