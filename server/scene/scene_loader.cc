@@ -144,6 +144,19 @@ class Validator {
     if (!o.has_mesh_scale()) o.set_mesh_scale(1.0);
     positive(o.mesh_scale(), path + ".mesh_scale");
     if (!o.has_material()) fail(path + ".material", "a deformable object needs a material");
+    if (o.model() == v1::TISSUE_MODEL_UNSPECIFIED) o.set_model(v1::MASS_POINT);
+    if (o.model() == v1::COROTATIONAL_FEM) {
+      const auto& m = o.material();
+      for (const auto& [has, name] : {std::pair{m.has_distance_scale(), "distance_scale"},
+                                      std::pair{m.has_area_scale(), "area_scale"},
+                                      std::pair{m.has_volume_scale(), "volume_scale"}}) {
+        if (has) {
+          fail(path + ".material." + name,
+               "applies to MASS_POINT objects only (this object's model is COROTATIONAL_FEM, "
+               "which uses youngs_modulus_pa and poisson_ratio as they are)");
+        }
+      }
+    }
     material(*o.mutable_material(), path + ".material");
     for (int i = 0; i < o.fixed_regions_size(); ++i) {
       const auto& b = o.fixed_regions(i);

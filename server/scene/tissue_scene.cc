@@ -58,14 +58,16 @@ TissueScene build_tissue_scene(const v1::Scene& scene, const SceneMeshes& meshes
     body.mesh = meshed.mesh;
     body.surface = meshed.surface.triangles;
     body.material = material(object.material());
+    body.model = object.model() == v1::COROTATIONAL_FEM ? tissue::TissueModelKind::corotational_fem
+                                                        : tissue::TissueModelKind::mass_point;
     body.fixed_nodes = fixed_nodes(object, meshed.mesh);
     if (!object.fixed_regions().empty() && body.fixed_nodes.empty()) {
       throw SceneError("objects[" + std::to_string(i) + "].fixed_regions: no node of '" +
                        object.name() + "' lies inside the fixed regions");
     }
-    spdlog::info("{}: {} points, {} tetrahedra, {} surface triangles, {} fixed nodes", body.name,
-                 body.mesh.points.size(), body.mesh.tets.size(), body.surface.size(),
-                 body.fixed_nodes.size());
+    spdlog::info("{}: {} points, {} tetrahedra, {} surface triangles, {} fixed nodes, {}",
+                 body.name, body.mesh.points.size(), body.mesh.tets.size(), body.surface.size(),
+                 body.fixed_nodes.size(), v1::TissueModel_Name(object.model()));
     if (!object.bound_to().empty()) {
       const int target = index_of(scene, object.bound_to());
       auto found =

@@ -1,8 +1,10 @@
-# server/tissue: the mass-point tissue model (Teschner et al. 2004) and its integrators.
+# server/tissue: the tissue model (Teschner et al. 2004 mass points, or corotational FEM per body)
+# and its integrators.
 # Plain C++ structs in, no protobuf: the scene stage converts.
 add_library(hvss_tissue STATIC
   coarse_space.cc
   constraint_set.cc
+  corotational_tet.cc
   implicit_euler_integrator.cc
   mass_point_model.cc
   material_calibration.cc

@@ -11,12 +11,18 @@
 
 namespace hvss::tissue {
 
+// The tier of a body's internal forces (issue #6): the Teschner et al. 2004 constraints
+// (distance, area, volume; material_calibration.h maps (E, nu) to them), or corotational linear
+// FEM on the same tetrahedra (corotational_tet.h), which takes (E, nu) as they are.
+enum class TissueModelKind { mass_point, corotational_fem };
+
 struct BodySpec {
   std::string name;
   mesh::TetMesh mesh;  // rest configuration, metres
   // Boundary triangles, outward, indices into mesh.points; they carry the area constraints.
   std::vector<mesh::Triangle> surface;
   Material material;
+  TissueModelKind model = TissueModelKind::mass_point;
   // Nodes (indices into mesh.points) held at their rest position: boundary conditions.
   std::vector<mesh::Index> fixed_nodes;
 };

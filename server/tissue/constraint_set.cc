@@ -52,6 +52,18 @@ double add_binding_forces(std::span<const BindingSpring> bs, std::span<const Eig
   return energy;
 }
 
+double add_corotational_forces(std::span<const CorotationalTet> ts,
+                               std::span<const Eigen::Vector3d> x,
+                               std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f) {
+  double energy = 0;
+  std::array<Eigen::Vector3d, 4> g;
+  for (const CorotationalTet& t : ts) {
+    energy += t.forces(x, v, g);
+    for (int a = 0; a < 4; ++a) f[t.nodes[a]] += g[a];
+  }
+  return energy;
+}
+
 }  // namespace
 
 double ConstraintSet::add_forces(std::span<const Eigen::Vector3d> x,
@@ -61,6 +73,7 @@ double ConstraintSet::add_forces(std::span<const Eigen::Vector3d> x,
   e += add_family_forces<AreaConstraint>(area, x, v, f);
   e += add_family_forces<VolumeConstraint>(volume, x, v, f);
   e += add_binding_forces(bindings, x, v, f);
+  e += add_corotational_forces(corotational, x, v, f);
   return e;
 }
 
@@ -73,6 +86,7 @@ double ConstraintSet::energy(std::span<const Eigen::Vector3d> x) const {
   for (const auto& c : area) e += 0.5 * c.stiffness * std::pow(c.evaluate(x, g3), 2);
   for (const auto& c : volume) e += 0.5 * c.stiffness * std::pow(c.evaluate(x, g4), 2);
   for (const auto& b : bindings) e += 0.5 * b.stiffness * b.offset(x).squaredNorm();
+  for (const auto& t : corotational) e += t.evaluate(x).energy;
   return e;
 }
 

@@ -130,6 +130,41 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
     }
   }
 
+  corotational_.resize(cs.corotational.size());
+  for (std::size_t c = 0; c < cs.corotational.size(); ++c) {
+    const CorotationalTet& t = cs.corotational[c];
+    const CorotationalTet::Evaluation e = t.evaluate(x);
+    // K_w v / V0 (corotational_tet.h): the damping force and, for the right-hand side, K v.
+    const Eigen::Matrix3d sv = t.warped_stress(e.c, v);
+    const Eigen::Matrix3d damping_stress = (t.damping * t.volume) * sv;
+    const double scale = std::sqrt(t.volume * t.mu * (coef.damping * t.damping + coef.stiffness));
+    CorotationalRow& row = corotational_[c];
+    row.nodes = t.nodes;
+    row.ratio = t.lambda / t.mu;
+    Eigen::Vector3d f0 = Eigen::Vector3d::Zero(), kv0 = Eigen::Vector3d::Zero(),
+                    c0 = Eigen::Vector3d::Zero();
+    for (int j = 0; j < 3; ++j) {
+      const mesh::Index i = t.nodes[j + 1];
+      const Eigen::Vector3d fj = -t.volume * (e.p * t.b[j]) - damping_stress * e.c[j];
+      f[i] += fj;
+      f0 -= fj;
+      if (want_kv) {
+        const Eigen::Vector3d k = t.volume * (sv * e.c[j]);
+        kv[i] += k;
+        kv0 -= k;
+      }
+      row.c[j] = scale * e.c[j];
+      c0 -= row.c[j];
+      // Diagonal block |c|^2 I + (1 + ratio) c c^T (upper triangle).
+      add_outer_upper(inv_diag_[i], row.c[j], 1 + row.ratio);
+      inv_diag_[i].diagonal().array() += row.c[j].squaredNorm();
+    }
+    f[t.nodes[0]] += f0;
+    if (want_kv) kv[t.nodes[0]] += kv0;
+    add_outer_upper(inv_diag_[t.nodes[0]], c0, 1 + row.ratio);
+    inv_diag_[t.nodes[0]].diagonal().array() += c0.squaredNorm();
+  }
+
   external_.assign(external.begin(), external.end());
   for (ExternalStiffness& e : external_) {
     const auto i = static_cast<std::size_t>(e.node);
@@ -189,6 +224,19 @@ void LinearisedSystem::apply(std::span<const Eigen::Vector3d> p,
     d *= r.s;
     for (int a = 0; a < 5; ++a) y[r.nodes[a]] += r.c[a] * d;
   }
+  for (const CorotationalRow& r : corotational_) {
+    const Eigen::Vector3d& p0 = p[r.nodes[0]];
+    const Eigen::Matrix3d h = (p[r.nodes[1]] - p0) * r.c[0].transpose() +
+                              (p[r.nodes[2]] - p0) * r.c[1].transpose() +
+                              (p[r.nodes[3]] - p0) * r.c[2].transpose();
+    Eigen::Matrix3d sigma = h + h.transpose();
+    sigma.diagonal().array() += r.ratio * h.trace();
+    const Eigen::Vector3d o1 = sigma * r.c[0], o2 = sigma * r.c[1], o3 = sigma * r.c[2];
+    y[r.nodes[0]] -= o1 + o2 + o3;
+    y[r.nodes[1]] += o1;
+    y[r.nodes[2]] += o2;
+    y[r.nodes[3]] += o3;
+  }
   for (const ExternalStiffness& e : external_) y[e.node] += e.stiffness * p[e.node];
   for (std::size_t i = 0; i < y.size(); ++i) {
     if (fixed_[i]) y[i].setZero();
@@ -196,6 +244,36 @@ void LinearisedSystem::apply(std::span<const Eigen::Vector3d> p,
 }
 
 namespace {
+
+// The six rank-one rows of a corotational row: K_w / scale^2 = sum_m kappa_m g_m g_m^T with the
+// linear strain eps(H) = sym(sum_j p_j c_j^T) projected on an orthonormal basis E_m of the
+// symmetric matrices, eps:E_m = sum_j p_j . (E_m c_j), and the isotropic elasticity
+// 2 eps:eps + ratio tr(eps)^2 diagonal in it: kappa = 2 on the five deviatoric E_m,
+// 2 + 3 ratio on E = I / sqrt(3). calls visit(nodes, g) with g_j = sqrt(kappa_m) E_m c_j.
+template <class Row, class Visit>
+void corotational_rank_one_rows(const Row& r, Visit&& visit) {
+  static const std::array<Eigen::Matrix3d, 6> basis = [] {
+    std::array<Eigen::Matrix3d, 6> e;
+    const double s2 = std::sqrt(0.5), s3 = std::sqrt(1.0 / 3), s6 = std::sqrt(1.0 / 6);
+    e[0] << 0, s2, 0, s2, 0, 0, 0, 0, 0;
+    e[1] << 0, 0, s2, 0, 0, 0, s2, 0, 0;
+    e[2] << 0, 0, 0, 0, 0, s2, 0, s2, 0;
+    e[3] << s2, 0, 0, 0, -s2, 0, 0, 0, 0;
+    e[4] << s6, 0, 0, 0, s6, 0, 0, 0, -2 * s6;
+    e[5] = s3 * Eigen::Matrix3d::Identity();
+    return e;
+  }();
+  for (int m = 0; m < 6; ++m) {
+    const double k = std::sqrt(m < 5 ? 2.0 : 2.0 + 3.0 * r.ratio);
+    std::array<Eigen::Vector3d, 4> g;
+    g[0].setZero();
+    for (int j = 0; j < 3; ++j) {
+      g[j + 1] = k * (basis[m] * r.c[j]);
+      g[0] -= g[j + 1];
+    }
+    visit(r.nodes, g);
+  }
+}
 
 // Accumulates rank-one rows w w^T of A into P^T A P: w has entries g_a on nodes a; its coarse
 // image has, per aggregate k, u_k = sum_{a in k} [g_a; arm_a x g_a] (translation; rotation).
@@ -294,6 +372,12 @@ Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
       acc.add(r.nodes, g);
     }
   }
+  for (const CorotationalRow& r : corotational_) {
+    corotational_rank_one_rows(
+        r, [&](const std::array<mesh::Index, 4>& nodes, const std::array<Eigen::Vector3d, 4>& g) {
+          acc.add(nodes, g);
+        });
+  }
   return out;
 }
 
@@ -324,6 +408,15 @@ void LinearisedSystem::gershgorin_rows(std::span<const double> w, std::span<doub
     double sum = 0;
     for (int a = 0; a < 5; ++a) sum += std::abs(r.c[a]) * w[r.nodes[a]];
     for (int a = 0; a < 5; ++a) row[r.nodes[a]] += r.s * std::abs(r.c[a]) * w[r.nodes[a]] * sum;
+  }
+  for (const CorotationalRow& cr : corotational_) {
+    corotational_rank_one_rows(
+        cr, [&](const std::array<mesh::Index, 4>& nodes, const std::array<Eigen::Vector3d, 4>& g) {
+          Row<4> r;
+          r.nodes = nodes;
+          r.g = g;
+          rank_one(r);
+        });
   }
 }
 

@@ -4,7 +4,9 @@
 // kept matrix-free. K = -df/dx is the positive semi-definite Gauss-Newton stiffness
 // sum_c k_c grad C_c grad C_c^T, plus the curvature term k C d2C of stretched edges (its PSD part;
 // the curvature of area and volume constraints is indefinite and dropped), plus the exact k J^T J
-// of bindings; D = -df/dv = sum_c k_d,c grad C_c grad C_c^T is exact. Fixed nodes are removed
+// of bindings, plus the warped stiffness R K R^T of corotational tetrahedra (Müller & Gross 2004,
+// corotational_tet.h); D = -df/dv = sum_c k_d,c grad C_c grad C_c^T (and damping_s R K R^T for
+// the tetrahedra) is exact. Fixed nodes are removed
 // from the system: their rows and columns are zero (the "filter" of Baraff & Witkin, Sec. 5.3);
 // the caller keeps their entries of the iterate at zero.
 //
@@ -90,12 +92,21 @@ class LinearisedSystem {
     std::array<double, 5> c;           // 1, -w_0..-w_3
     double s;                          // c_d k_d + c_k k
   };
+  // A corotational tetrahedron's warped stiffness (c_d damping_s + c_k) K_w (corotational_tet.h):
+  // (A p)_i = ((H + H^T) + ratio tr(H) I) c_i with H = sum_j p_j c_j^T, the rotated gradients c
+  // scaled by sqrt(V0 mu (c_d damping_s + c_k)); c_0 = -(c_1 + c_2 + c_3) is not stored.
+  struct CorotationalRow {
+    std::array<mesh::Index, 4> nodes;
+    std::array<Eigen::Vector3d, 3> c;
+    double ratio;  // lambda / mu
+  };
 
   std::vector<DistanceRow> distance_;
   std::vector<Row<3>> area_;
   std::vector<VolumeRow> volume_;
   std::vector<Row<4>> scratch_volume_;  // full rows, before compaction
   std::vector<BindingRow> bindings_;
+  std::vector<CorotationalRow> corotational_;
   std::vector<ExternalStiffness> external_;  // stiffness scaled by coef.stiffness
   std::vector<double> mass_;                 // coef.mass * m
   std::vector<std::uint8_t> fixed_;

@@ -54,6 +54,7 @@ void add_body(const BodySpec& body, int offset, BuiltModel& out) {
   const auto n = static_cast<mesh::Index>(m.points.size());
   auto in_range = [n](mesh::Index i) { return i >= 0 && i < n; };
 
+  const bool fem = body.model == TissueModelKind::corotational_fem;
   ConstraintSet& cs = out.constraints;
   NodeState& s = out.state;
   std::vector<double> tet_volume(m.tets.size());
@@ -71,13 +72,23 @@ void add_body(const BodySpec& body, int offset, BuiltModel& out) {
     }
     tet_volume[t] = v;
     for (mesh::Index i : tet) s.mass[offset + i] += mat.density * v / 4;  // lumped mass
+    if (fem) {
+      const LameParameters l = lame_parameters(mat);
+      cs.corotational.push_back(CorotationalTet::make(
+          {tet[0] + offset, tet[1] + offset, tet[2] + offset, tet[3] + offset},
+          {m.points[tet[0]], m.points[tet[1]], m.points[tet[2]], m.points[tet[3]]}, l.mu, l.lambda,
+          mat.damping_s));
+      continue;
+    }
     const double k = volume_stiffness(mat, v);
     cs.volume.push_back({{tet[0] + offset, tet[1] + offset, tet[2] + offset, tet[3] + offset},
                          v,
                          k,
                          mat.damping_s * k});
   }
-  for (const Edge& e : tet_edges(m, tet_volume)) {
+  // An FEM body's elasticity is all in its tetrahedra: no edge or area constraints. Its surface
+  // is still checked (collision and contact use it).
+  for (const Edge& e : fem ? std::vector<Edge>{} : tet_edges(m, tet_volume)) {
     const double len = (m.points[e.b] - m.points[e.a]).norm();
     if (!(len > 0)) fail(body, "zero-length edge");
     const double k = distance_stiffness(mat, e.volume);
@@ -89,6 +100,7 @@ void add_body(const BodySpec& body, int offset, BuiltModel& out) {
     }
     const double a = AreaConstraint::area(m.points[tri[0]], m.points[tri[1]], m.points[tri[2]]);
     if (!(a > 0)) fail(body, "zero-area surface triangle");
+    if (fem) continue;
     const double k = area_stiffness(mat, a);
     cs.area.push_back(
         {{tri[0] + offset, tri[1] + offset, tri[2] + offset}, a, k, mat.damping_s * k});
@@ -148,9 +160,12 @@ BuiltModel build_model(std::span<const BodySpec> bodies, std::span<const Binding
                                         bd.stiffness,
                                         src.material.damping_s * bd.stiffness});
   }
-  spdlog::debug("tissue model: {} bodies, {} nodes, {} edges, {} triangles, {} tets, {} bindings",
-                bodies.size(), total, out.constraints.distance.size(), out.constraints.area.size(),
-                out.constraints.volume.size(), out.constraints.bindings.size());
+  spdlog::debug(
+      "tissue model: {} bodies, {} nodes, {} edges, {} triangles, {} tets, {} bindings, {} "
+      "corotational tets",
+      bodies.size(), total, out.constraints.distance.size(), out.constraints.area.size(),
+      out.constraints.volume.size(), out.constraints.bindings.size(),
+      out.constraints.corotational.size());
   return out;
 }
 

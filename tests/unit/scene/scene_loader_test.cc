@@ -78,6 +78,19 @@ TEST_F(SceneLoaderTest, AcceptsValidSceneAndFillsDefaults) {
   EXPECT_TRUE(std::filesystem::path(s.objects(0).mesh()).is_absolute());
 }
 
+TEST_F(SceneLoaderTest, TissueModelIsChosenPerObjectAndDefaultsToMassPoint) {
+  std::string text = valid();
+  text.insert(text.find("bound_to: \"kidney\""), "model: COROTATIONAL_FEM\n        ");
+  const auto s = parse_scene(text, "x.pbtxt", dir_);
+  EXPECT_EQ(s.objects(0).model(), hvss::v1::MASS_POINT);
+  EXPECT_EQ(s.objects(1).model(), hvss::v1::COROTATIONAL_FEM);
+  // The Teschner scales mean nothing to the FEM tier: named as an error, not ignored.
+  expect_error("poisson_ratio: 0.45 }\n        bound_to",
+               "poisson_ratio: 0.45 area_scale: 2 }\n        model: COROTATIONAL_FEM bound_to",
+               "objects[1].material.area_scale: applies to MASS_POINT objects only");
+  expect_error("bound_to: \"kidney\"", "model: FEM bound_to: \"kidney\"", "FEM");
+}
+
 TEST_F(SceneLoaderTest, DefaultMethodsAreThePapers) {
   std::string text = valid();
   const std::string methods = "deformation: DEFORMATION_PENALTY force: FORCE_PENALTY ";
