@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Regenerates the scene meshes scenes/meshes/{kidney,tumour,tool}.msh from scenes/meshes/src/*.geo
+# Regenerates the scene meshes scenes/meshes/{kidney,tumour,tool}.msh (and the Hertz blocks
+# hertz_block{,_test}.msh) from scenes/meshes/src/*.geo
 # with gmsh (Debian's 4.8.4; used offline only, the programs read the .msh files). Every mesh is
 # generated twice and compared (one thread and a fixed seed make the output byte-identical), any gmsh
 # warning or error is a failure, and the point / tetrahedron counts must be within +-10 % of the
@@ -156,8 +157,54 @@ if [[ "$fail" != "0" ]]; then
   echo "error: meshes not written" >&2
   exit 1
 fi
-for entry in "${meshes[@]}"; do
+# The Hertz validation block (issue #6): one source, two sizings (bench and test); no paper
+# counts to meet, the other checks as above.
+# output name, source, gmsh -setnumber arguments
+hertz=(
+  "hertz_block hertz_block"
+  "hertz_block_test hertz_block -setnumber h0 0.25 -setnumber r1 8"
+)
+for entry in "${hertz[@]}"; do
+  read -r name source args <<< "$entry"
+  for run in 1 2; do
+    # shellcheck disable=SC2086  # args is a list of gmsh options
+    if ! gmsh "$src/$source.geo" $args -3 -nt 1 -format msh41 -o "$tmp/$name.$run.msh" \
+        > "$tmp/$name.$run.log" 2>&1; then
+      cat "$tmp/$name.$run.log" >&2
+      echo "error: gmsh failed on $source.geo ($name)" >&2
+      exit 1
+    fi
+    if grep -qiE 'warning|error' "$tmp/$name.$run.log"; then
+      grep -iE 'warning|error' "$tmp/$name.$run.log" >&2
+      echo "error: gmsh reported warnings/errors on $source.geo ($name)" >&2
+      exit 1
+    fi
+  done
+  if ! cmp -s "$tmp/$name.1.msh" "$tmp/$name.2.msh"; then
+    echo "error: $name.msh differs between two identical runs (not reproducible)" >&2
+    exit 1
+  fi
+  stats="$(awk "$STATS_AWK" "$tmp/$name.1.msh")"
+  echo "== $name.msh ($source.geo $args)"
+  echo "$stats" | sed 's/^/   /'
+  bad="$(awk '/^points/ { print $10 + $12 + $8 }' <<< "$stats")"
+  mindih="$(awk '/^dihedral/ { print $2 }' <<< "$stats")"
+  if [[ "$bad" != "0" ]]; then
+    echo "error: $name has unused points, inverted tetrahedra or unexpected element types" >&2
+    fail=1
+  fi
+  if ! awk -v d="$mindih" 'BEGIN { exit !(d >= 5) }'; then
+    echo "error: $name has a sliver (minimum dihedral angle $mindih deg < 5 deg)" >&2
+    fail=1
+  fi
+done
+if [[ "$fail" != "0" ]]; then
+  echo "error: meshes not written" >&2
+  exit 1
+fi
+
+for entry in "${meshes[@]}" "${hertz[@]}"; do
   read -r name _ <<< "$entry"
   mv "$tmp/$name.1.msh" "$out/$name.msh"
 done
-echo "wrote $out/{kidney,tumour,tool}.msh"
+echo "wrote $out/{kidney,tumour,tool,hertz_block,hertz_block_test}.msh"

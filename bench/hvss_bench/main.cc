@@ -1,7 +1,9 @@
 // hvss-bench: the project's experiments, one subcommand each.
 //   table3   the paper's Table III (force variance per method, map, smooth; penetration)
 //   latency  issue #5: the closed loop under one-way delay x jitter x loss, three client strategies
+//   hertz    issue #6: sphere pressed into a block, force-depth per tissue model against Hertz
 
+#include "bench/hvss_bench/hertz.h"
 #include "bench/hvss_bench/latency_sweep.h"
 #include "bench/hvss_bench/table3.h"
 #include "common/cli/command_line.h"
@@ -10,6 +12,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
 #include <iostream>
 
 int main(int argc, char** argv) {
@@ -82,6 +85,44 @@ int main(int argc, char** argv) {
   latency->add_option("--csv", csv_file, "Also write the table as CSV to this file");
   latency->fallthrough();
 
+  std::string hertz_scene = std::string(HVSS_SOURCE_DIR) + "/scenes/hertz_block.pbtxt";
+  std::vector<std::string> hertz_models{"fem", "mass_point"};
+  hvss::bench::HertzOptions hz;
+  auto* hertz = app.add_subcommand(
+      "hertz",
+      "Rigid sphere pressed quasi-statically into an elastic block: force against depth per "
+      "tissue model, against Hertz (docs/RESULTS.md)");
+  hertz->add_option("--scene", hertz_scene, "Scene file (one deformable object: the block)")
+      ->capture_default_str();
+  hertz->add_option("--models", hertz_models, "Tissue models: fem, mass_point")
+      ->check(CLI::IsMember({"fem", "mass_point"}))
+      ->capture_default_str();
+  hertz->add_option("--depths", hz.depths, "Number of depths (geometric from min to max ratio)")
+      ->check(CLI::Range(2, 100))
+      ->capture_default_str();
+  hertz->add_option("--min-ratio", hz.min_depth_ratio, "Smallest depth / tool radius")
+      ->check(CLI::Range(1e-4, 0.5))
+      ->capture_default_str();
+  hertz->add_option("--max-ratio", hz.max_depth_ratio, "Largest depth / tool radius")
+      ->check(CLI::Range(1e-4, 0.5))
+      ->capture_default_str();
+  hertz
+      ->add_option("--rest-tolerance", hz.rest_tolerance,
+                   "At rest when the tool force spans less than this, relative, over the window")
+      ->check(CLI::Range(1e-12, 1e-2))
+      ->capture_default_str();
+  std::string hertz_mesh;
+  hertz->add_option("--mesh", hertz_mesh, "Replace the block's mesh (e.g. a convergence study)")
+      ->check(CLI::ExistingFile);
+  hertz->add_option("--rest-window", hz.rest_window, "Steps over which rest is judged")
+      ->check(CLI::Range(2, 10000))
+      ->capture_default_str();
+  hertz->add_option("--max-steps", hz.max_steps_per_depth, "Cap of server steps per depth")
+      ->check(CLI::Range(10, 1000000))
+      ->capture_default_str();
+  hertz->add_flag("--json", json, "Print one JSON object instead of the table");
+  hertz->fallthrough();
+
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   try {
     if (*table3) {
@@ -100,6 +141,17 @@ int main(int argc, char** argv) {
       if (!csv_file.empty()) hvss::bench::write_csv(csv_file, runs);
       std::cout << (json ? hvss::bench::to_json(runs).dump() + "\n"
                          : hvss::bench::format_table(runs));
+    }
+    if (*hertz) {
+      auto scene = hvss::scene::load_scene(hertz_scene);
+      if (!hertz_mesh.empty()) {
+        scene.mutable_objects(0)->set_mesh(std::filesystem::absolute(hertz_mesh).string());
+      }
+      std::vector<hvss::v1::TissueModel> models;
+      for (const auto& m : hertz_models) models.push_back(hvss::scene::tissue_models().at(m));
+      const auto result = hvss::bench::run_hertz(scene, models, hz);
+      std::cout << (json ? hvss::bench::to_json(result).dump() + "\n"
+                         : hvss::bench::format_table(result));
     }
     return 0;
   } catch (const std::exception& e) {

@@ -72,10 +72,14 @@ double varying_force(double t) {
 
 void BM_RealImplicitStep(benchmark::State& state) {
   const auto which = static_cast<Case>(state.range(0));
-  RealScene s = make_real_scene(IntegratorKind::implicit_euler);
+  // variant 10 + w: the corotational FEM tier (every object) with warm-start order w.
+  const bool fem = state.range(1) >= 10;
+  RealScene s = make_real_scene(
+      IntegratorKind::implicit_euler, {}, 6,
+      fem ? std::optional(v1::COROTATIONAL_FEM) : std::optional(v1::MASS_POINT));
   {  // variant: warm-start extrapolation order
     ImplicitSolverOptions o = s.model.solver_options();
-    o.warm_start_order = static_cast<int>(state.range(1));
+    o.warm_start_order = static_cast<int>(state.range(1) % 10);
     s.model.set_solver_options(o);
   }
   double t = 0;
@@ -108,9 +112,10 @@ void BM_RealImplicitStep(benchmark::State& state) {
   log.report(state, kDt);
   state.counters["nodes"] = s.model.node_count();
 }
+// variant 0-2: mass points, warm-start order 0-2; 11: corotational FEM, order 1 (the default).
 BENCHMARK(BM_RealImplicitStep)
     ->ArgNames({"case", "variant"})  // case 0 rest, 1 held 0.1 N, 2 varying 0..0.1 N
-    ->ArgsProduct({{kRest, kHeld, kVarying}, {0, 1, 2}})
+    ->ArgsProduct({{kRest, kHeld, kVarying}, {0, 1, 2, 11}})
     ->Iterations(500)
     ->Unit(benchmark::kMicrosecond);
 

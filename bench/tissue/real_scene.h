@@ -31,14 +31,15 @@ struct RealScene {
 // Top of the tumour (sphere r = 9 mm at (25, 5, 13.12) mm), where the tool presses.
 inline const Eigen::Vector3d kTumourTop{0.025, 0.005, 0.02212};
 
-// damping_s: override of every object's damping (nullopt: the scene's 0.01 s).
+// damping_s: override of every object's damping (nullopt: the scene's 0.01 s); model: the
+// tissue tier of every object (nullopt: the scene's, MASS_POINT).
 inline RealScene make_real_scene(IntegratorKind kind, std::optional<double> damping_s = {},
-                                 int tool_node_count = 6) {
+                                 int tool_node_count = 6,
+                                 std::optional<v1::TissueModel> model = {}) {
   v1::Scene scene = scene::load_scene(HVSS_SOURCE_DIR "/scenes/kidney_tumor.pbtxt");
-  if (damping_s) {
-    for (int i = 0; i < scene.objects_size(); ++i) {
-      scene.mutable_objects(i)->mutable_material()->set_damping_s(*damping_s);
-    }
+  for (int i = 0; i < scene.objects_size(); ++i) {
+    if (damping_s) scene.mutable_objects(i)->mutable_material()->set_damping_s(*damping_s);
+    if (model) scene.mutable_objects(i)->set_model(*model);
   }
   scene.set_integrator(kind == IntegratorKind::verlet ? v1::VERLET : v1::IMPLICIT_EULER);
   const scene::SceneMeshes meshes = scene::load_scene_meshes(scene);

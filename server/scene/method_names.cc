@@ -1,5 +1,7 @@
 #include "server/scene/method_names.h"
 
+#include <stdexcept>
+
 namespace hvss::scene {
 
 const std::map<std::string, v1::DeformationMethod>& deformation_methods() {
@@ -16,6 +18,19 @@ const std::map<std::string, v1::ForceMethod>& force_methods() {
       {"deformable_model", v1::FORCE_DEFORMABLE_MODEL},
       {"insert_spring", v1::FORCE_INSERT_SPRING}};
   return names;
+}
+
+const std::map<std::string, v1::TissueModel>& tissue_models() {
+  static const std::map<std::string, v1::TissueModel> names{{"mass_point", v1::MASS_POINT},
+                                                            {"fem", v1::COROTATIONAL_FEM}};
+  return names;
+}
+
+const std::string& tissue_model_name(v1::TissueModel model) {
+  for (const auto& [name, value] : tissue_models()) {
+    if (value == model) return name;
+  }
+  throw std::out_of_range("tissue model without a name: " + v1::TissueModel_Name(model));
 }
 
 void override_methods(v1::Scene& scene, const std::string& deformation, const std::string& force) {

@@ -11,6 +11,9 @@ namespace hvss::scene {
 
 const std::map<std::string, v1::DeformationMethod>& deformation_methods();
 const std::map<std::string, v1::ForceMethod>& force_methods();
+// Tissue tiers by their short names: "mass_point", "fem" (COROTATIONAL_FEM).
+const std::map<std::string, v1::TissueModel>& tissue_models();
+const std::string& tissue_model_name(v1::TissueModel model);
 
 // A program's --deformation / --force choice over the scene's: an empty name keeps the scene's;
 // a name not in the tables throws std::out_of_range (command lines check membership first).

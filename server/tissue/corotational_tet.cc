@@ -35,7 +35,7 @@ CorotationalTet CorotationalTet::make(const std::array<mesh::Index, 4>& nodes,
     throw std::invalid_argument("corotational tetrahedron: rest volume must be positive");
   }
   const Eigen::Matrix3d inv = dm.inverse();
-  CorotationalTet t{nodes, {}, volume, mu, lambda, damping_s};
+  CorotationalTet t{nodes, {}, volume, mu, lambda, damping_s, {}};
   for (int j = 0; j < 3; ++j) t.b[j] = inv.row(j).transpose();
   return t;
 }

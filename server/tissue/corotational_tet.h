@@ -54,7 +54,7 @@ struct CorotationalTet {
   double damping;                    // damping_s [s]: D = damping_s K_w
   // Warm start of the polar decomposition: a cache, not state. rotation() returns the polar
   // rotation of the current F to RotationExtraction::tolerance whatever it holds.
-  mutable Eigen::Quaterniond warm = Eigen::Quaterniond::Identity();
+  mutable WarmRotation warm;
 
   // Builds the element of the rest tetrahedron (x0, x1, x2, x3); throws std::invalid_argument
   // unless its signed volume is positive.
@@ -70,9 +70,9 @@ struct CorotationalTet {
   }
 
   // The polar rotation of F (updates the warm start).
-  Eigen::Matrix3d rotation(const Eigen::Matrix3d& f) const {
+  const Eigen::Matrix3d& rotation(const Eigen::Matrix3d& f) const {
     extract_rotation(f, warm);
-    return warm.toRotationMatrix();
+    return warm.r;
   }
 
   // Everything a force or a linearisation needs at x: R, the rotated gradients c_1..c_3

@@ -136,7 +136,6 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
     const CorotationalTet::Evaluation e = t.evaluate(x);
     // K_w v / V0 (corotational_tet.h): the damping force and, for the right-hand side, K v.
     const Eigen::Matrix3d sv = t.warped_stress(e.c, v);
-    const Eigen::Matrix3d damping_stress = (t.damping * t.volume) * sv;
     const double scale = std::sqrt(t.volume * t.mu * (coef.damping * t.damping + coef.stiffness));
     CorotationalRow& row = corotational_[c];
     row.nodes = t.nodes;
@@ -145,11 +144,11 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
                     c0 = Eigen::Vector3d::Zero();
     for (int j = 0; j < 3; ++j) {
       const mesh::Index i = t.nodes[j + 1];
-      const Eigen::Vector3d fj = -t.volume * (e.p * t.b[j]) - damping_stress * e.c[j];
+      const Eigen::Vector3d k = t.volume * (sv * e.c[j]);  // (K_w v)_j
+      const Eigen::Vector3d fj = -t.volume * (e.p * t.b[j]) - t.damping * k;
       f[i] += fj;
       f0 -= fj;
       if (want_kv) {
-        const Eigen::Vector3d k = t.volume * (sv * e.c[j]);
         kv[i] += k;
         kv0 -= k;
       }
@@ -225,13 +224,32 @@ void LinearisedSystem::apply(std::span<const Eigen::Vector3d> p,
     for (int a = 0; a < 5; ++a) y[r.nodes[a]] += r.c[a] * d;
   }
   for (const CorotationalRow& r : corotational_) {
+    // H = sum_j (p_j - p_0) c_j^T, sigma = H + H^T + ratio tr(H) I (symmetric), o_j = sigma c_j.
+    // Written in scalars: 54 multiply-adds; Eigen's 3x3 temporaries cost ~30 % more here.
     const Eigen::Vector3d& p0 = p[r.nodes[0]];
-    const Eigen::Matrix3d h = (p[r.nodes[1]] - p0) * r.c[0].transpose() +
-                              (p[r.nodes[2]] - p0) * r.c[1].transpose() +
-                              (p[r.nodes[3]] - p0) * r.c[2].transpose();
-    Eigen::Matrix3d sigma = h + h.transpose();
-    sigma.diagonal().array() += r.ratio * h.trace();
-    const Eigen::Vector3d o1 = sigma * r.c[0], o2 = sigma * r.c[1], o3 = sigma * r.c[2];
+    const Eigen::Vector3d d1 = p[r.nodes[1]] - p0, d2 = p[r.nodes[2]] - p0, d3 = p[r.nodes[3]] - p0;
+    const Eigen::Vector3d &c1 = r.c[0], &c2 = r.c[1], &c3 = r.c[2];
+    const double h00 = d1[0] * c1[0] + d2[0] * c2[0] + d3[0] * c3[0];
+    const double h01 = d1[0] * c1[1] + d2[0] * c2[1] + d3[0] * c3[1];
+    const double h02 = d1[0] * c1[2] + d2[0] * c2[2] + d3[0] * c3[2];
+    const double h10 = d1[1] * c1[0] + d2[1] * c2[0] + d3[1] * c3[0];
+    const double h11 = d1[1] * c1[1] + d2[1] * c2[1] + d3[1] * c3[1];
+    const double h12 = d1[1] * c1[2] + d2[1] * c2[2] + d3[1] * c3[2];
+    const double h20 = d1[2] * c1[0] + d2[2] * c2[0] + d3[2] * c3[0];
+    const double h21 = d1[2] * c1[1] + d2[2] * c2[1] + d3[2] * c3[1];
+    const double h22 = d1[2] * c1[2] + d2[2] * c2[2] + d3[2] * c3[2];
+    const double vol = r.ratio * (h00 + h11 + h22);
+    const double s00 = 2 * h00 + vol, s11 = 2 * h11 + vol, s22 = 2 * h22 + vol;
+    const double s01 = h01 + h10, s02 = h02 + h20, s12 = h12 + h21;
+    const Eigen::Vector3d o1(s00 * c1[0] + s01 * c1[1] + s02 * c1[2],
+                             s01 * c1[0] + s11 * c1[1] + s12 * c1[2],
+                             s02 * c1[0] + s12 * c1[1] + s22 * c1[2]);
+    const Eigen::Vector3d o2(s00 * c2[0] + s01 * c2[1] + s02 * c2[2],
+                             s01 * c2[0] + s11 * c2[1] + s12 * c2[2],
+                             s02 * c2[0] + s12 * c2[1] + s22 * c2[2]);
+    const Eigen::Vector3d o3(s00 * c3[0] + s01 * c3[1] + s02 * c3[2],
+                             s01 * c3[0] + s11 * c3[1] + s12 * c3[2],
+                             s02 * c3[0] + s12 * c3[1] + s22 * c3[2]);
     y[r.nodes[0]] -= o1 + o2 + o3;
     y[r.nodes[1]] += o1;
     y[r.nodes[2]] += o2;
@@ -372,7 +390,12 @@ Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
       acc.add(r.nodes, g);
     }
   }
+  const auto agg = coarse.aggregate_of();
   for (const CorotationalRow& r : corotational_) {
+    // Inside one aggregate with every node free: all six rows are skipped by add(); skip the
+    // element before building them (most elements; this was 6 % of an FEM kidney step).
+    const int k = agg[r.nodes[0]];
+    if (k >= 0 && agg[r.nodes[1]] == k && agg[r.nodes[2]] == k && agg[r.nodes[3]] == k) continue;
     corotational_rank_one_rows(
         r, [&](const std::array<mesh::Index, 4>& nodes, const std::array<Eigen::Vector3d, 4>& g) {
           acc.add(nodes, g);

@@ -1,5 +1,6 @@
 add_subdirectory(mesh)
 add_subdirectory(tissue)
+add_subdirectory(fem)
 add_subdirectory(collision)
 add_subdirectory(scene)
 add_subdirectory(pipeline)

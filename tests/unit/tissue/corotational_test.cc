@@ -38,6 +38,8 @@ Eigen::Matrix3d random_gradient(std::mt19937& rng, double s) {
   return random_rotation(rng) * v * l.asDiagonal() * v.transpose();
 }
 
+constexpr RotationExtraction kTight{1e-12, 60};
+
 // Polar rotation by SVD (A = U S V^T, R = U V^T), the reference.
 Eigen::Matrix3d svd_rotation(const Eigen::Matrix3d& a) {
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -48,12 +50,12 @@ TEST(RotationExtraction, MatchesThePolarDecompositionFromAnyStart) {
   std::mt19937 rng(1);
   for (int trial = 0; trial < 200; ++trial) {
     const Eigen::Matrix3d a = random_gradient(rng, 0.5);
-    Eigen::Quaterniond q =
-        trial % 2 ? Eigen::Quaterniond::Identity() : Eigen::Quaterniond(random_rotation(rng));
-    const int iterations = extract_rotation(a, q);
-    EXPECT_LT(iterations, 60);
-    const Eigen::Matrix3d r = q.toRotationMatrix();
-    EXPECT_LT((r - svd_rotation(a)).norm(), 1e-8) << "trial " << trial;
+    WarmRotation q =
+        trial % 2 ? WarmRotation() : WarmRotation(Eigen::Quaterniond(random_rotation(rng)));
+    EXPECT_LT(extract_rotation(a, q, kTight), 60);
+    const Eigen::Matrix3d r = q.r;
+    EXPECT_LT((r - q.q.toRotationMatrix()).norm(), 1e-15);
+    EXPECT_LT((r - svd_rotation(a)).norm(), 1e-9) << "trial " << trial;
     const Eigen::Matrix3d s = r.transpose() * a;
     EXPECT_LT((s - s.transpose()).norm(), 1e-8);
   }
@@ -62,11 +64,17 @@ TEST(RotationExtraction, MatchesThePolarDecompositionFromAnyStart) {
 TEST(RotationExtraction, WarmStartConvergesInFewIterations) {
   std::mt19937 rng(2);
   const Eigen::Matrix3d a = random_gradient(rng, 0.05);
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  extract_rotation(a, q);
+  WarmRotation q;
+  extract_rotation(a, q, kTight);
   // A small change of the deformation, as between two time steps.
   const Eigen::Matrix3d next = a + 1e-4 * random_gradient(rng, 0.1);
-  EXPECT_LE(extract_rotation(next, q), 3);
+  EXPECT_LE(extract_rotation(next, q, kTight), 2);
+  EXPECT_LT((q.r - svd_rotation(next)).norm(), 1e-11);
+  // At the default tolerance (the simulation's): one update, and within it of the answer.
+  q = WarmRotation();
+  extract_rotation(a, q);
+  EXPECT_EQ(extract_rotation(next, q), 1);
+  EXPECT_LT((q.r - svd_rotation(next)).norm(), RotationExtraction{}.tolerance);
 }
 
 TEST(RotationExtraction, InvertedAndDegenerateGradientsGiveARotationNotNaN) {
@@ -75,9 +83,9 @@ TEST(RotationExtraction, InvertedAndDegenerateGradientsGiveARotationNotNaN) {
        {Eigen::Matrix3d(Eigen::Vector3d(1, 1, -0.5).asDiagonal()), Eigen::Matrix3d::Zero().eval(),
         Eigen::Matrix3d(Eigen::Vector3d(1, 0, 0).asDiagonal()),
         Eigen::Matrix3d(random_gradient(rng, 0.3) * Eigen::Vector3d(1, 1, -1).asDiagonal())}) {
-    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    WarmRotation q;
     extract_rotation(a, q);
-    const Eigen::Matrix3d r = q.toRotationMatrix();
+    const Eigen::Matrix3d r = q.r;
     ASSERT_TRUE(r.allFinite());
     EXPECT_LT((r.transpose() * r - Eigen::Matrix3d::Identity()).norm(), 1e-12);
     EXPECT_NEAR(r.determinant(), 1, 1e-12);
@@ -180,6 +188,8 @@ TEST(CorotationalTet, WarpedStiffnessIsExactWhenRotatedAndCloseWhenStrained) {
         for (int j = 0; j < 3; ++j) rest[j + 1] = dm.col(j);
         for (int a = 0; a < 4; ++a) e.x[a] = r * rest[a] + Eigen::Vector3d(0.01, -0.02, 0.03);
       }
+      // As a body at rest: each evaluation refines the cached rotation quadratically.
+      for (int k = 0; k < 3; ++k) e.tet.evaluate(e.x);
       std::vector<Eigen::Vector3d> dx(4);
       for (auto& d : dx) d = testing::random_vector(rng, 1.0);
       std::array<Eigen::Vector3d, 4> exact, warped;
