@@ -4,3 +4,9 @@ hvss_add_test(NAME tissue_test
     solver_test.cc preconditioner_test.cc corotational_test.cc
   LIBS hvss_tissue
   LABELS unit)
+
+# The calibration measured on the scene meshes (loads them: hvss_mesh).
+hvss_add_test(NAME effective_modulus_test
+  SOURCES effective_modulus_test.cc
+  LIBS hvss_tissue hvss_mesh
+  LABELS unit)
