@@ -320,10 +320,16 @@ class GalerkinAccumulator {
     }
     // One aggregate and every node free: a rigid-invariant row, zero up to rounding.
     if (count == 0 || (count == 1 && all_free(nodes))) return;
+    // Fixed-size blocks: a dynamic-size outer product here allocated a temporary per pair (the
+    // FEM tier adds six rows per element, which made the refresh steps its p99).
     for (std::size_t s = 0; s < count; ++s) {
       for (std::size_t t = 0; t < count; ++t) {
-        out_.block(per_ * key[s], per_ * key[t], per_, per_) +=
-            u[s].head(per_) * u[t].head(per_).transpose();
+        if (per_ == 6) {
+          out_.block<6, 6>(6 * key[s], 6 * key[t]).noalias() += u[s] * u[t].transpose();
+        } else {
+          out_.block<3, 3>(3 * key[s], 3 * key[t]).noalias() +=
+              u[s].template head<3>() * u[t].template head<3>().transpose();
+        }
       }
     }
   }
