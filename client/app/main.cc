@@ -22,11 +22,15 @@
 #include "client/device/make_device.h"
 #include "client/device/replay_device.h"
 #include "client/network/client_network.h"
+#include "client/network/mesh_json.h"
 #include "client/network/mesh_receiver.h"
 #include "client/render/local_contact_model.h"
 #include "client/servo/servo_loop.h"
 #include "client/servo/trace_writer.h"
 #include "common/cli/command_line.h"
+#include "common/cli/json_file.h"
+#include "common/cli/signal_stop.h"
+#include "common/transport/security_config.h"
 #include "server/loop/press_path.h"
 #include "server/scene/scene_loader.h"
 #include "server/scene/scene_meshes.h"
@@ -74,77 +78,12 @@ hvss::loop::Trajectory scene_path(const std::string& scene_file) {
   return hvss::loop::press_tumour_path(hvss::scene::build_tissue_scene(scene, meshes));
 }
 
-// Turns SIGINT/SIGTERM into `stop` without a signal handler: the signals are blocked in every
-// thread (the mask is set before any other thread exists) and this thread takes them with
-// sigtimedwait, so nothing runs in signal context and nothing needs a global.
-class SignalStop {
- public:
-  explicit SignalStop(std::atomic<bool>& stop) {
-    sigemptyset(&set_);
-    sigaddset(&set_, SIGINT);
-    sigaddset(&set_, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &set_, nullptr);
-    thread_ = std::thread([this, &stop] {
-      const timespec poll{0, 100'000'000};  // how often `done_` is looked at
-      while (!done_.load(std::memory_order_relaxed)) {
-        if (sigtimedwait(&set_, nullptr, &poll) > 0) stop.store(true, std::memory_order_relaxed);
-      }
-    });
-  }
-  ~SignalStop() {
-    done_.store(true, std::memory_order_relaxed);
-    thread_.join();
-  }
-  SignalStop(const SignalStop&) = delete;
-  SignalStop& operator=(const SignalStop&) = delete;
-
- private:
-  sigset_t set_{};
-  std::atomic<bool> done_{false};
-  std::thread thread_;
-};
-
 struct NetworkStopper {
   hvss::client::ClientNetwork* network;
   ~NetworkStopper() {
     if (network) network->stop();
   }
 };
-
-void write_json(const std::string& file, const nlohmann::json& j) {
-  std::ofstream out(file);
-  if (!out) throw std::runtime_error(file + ": cannot write");
-  out << j.dump(2) << '\n';
-}
-
-nlohmann::json counts_json(const std::array<uint64_t, hvss::client::kMeshResultCount>& counts) {
-  nlohmann::json j = nlohmann::json::object();
-  for (std::size_t r = 1; r < counts.size(); ++r) {
-    j[hvss::client::to_string(static_cast<hvss::client::MeshResult>(r))] = counts[r];
-  }
-  return j;
-}
-
-nlohmann::json mesh_stats_json(const hvss::client::MeshSubscriberSnapshot& m, bool final_step) {
-  nlohmann::json objects = nlohmann::json::array();
-  for (const auto& o : m.meshes) {
-    objects.push_back({{"id", o.object_id},
-                       {"name", o.object},
-                       {"step", o.step},
-                       {"in_sync", o.in_sync},
-                       {"vertices", o.vertex_count}});
-  }
-  return {{"keyframes_applied", m.stats.keyframes_applied},
-          {"deltas_applied", m.stats.deltas_applied},
-          {"resyncs", m.stats.resyncs},
-          {"keyframes_rejected", counts_json(m.stats.keyframes_rejected)},
-          {"deltas_rejected", counts_json(m.stats.deltas_rejected)},
-          {"transport_dropped",
-           {{"MeshKeyframe", m.keyframe_drops.total()}, {"MeshDelta", m.delta_drops.total()}}},
-          {"server_step", m.server_step},
-          {"at_final_step", final_step},
-          {"objects", objects}};
-}
 
 }  // namespace
 
@@ -156,10 +95,11 @@ int main(int argc, char** argv) {
   std::string local_model = "none";
   double duration = 5.0;
   bool virtual_clock = false, no_map = false, server = false;
-  std::string scene_file, mesh_out;
+  std::string scene_file, mesh_out, security_dir;
   hvss::client::ClientNetworkOptions net;
   double wait_server = 10.0, mesh_wait = 5.0;
   bool mesh = false, no_guard = false;
+  std::vector<double> path_offset{0, 0, 0};
   app.add_option("--device", device_name, "Device back-end")
       ->check(CLI::IsMember(hvss::device::device_names()))
       ->capture_default_str();
@@ -182,6 +122,18 @@ int main(int argc, char** argv) {
   app.add_option("--domain", net.domain, "Networked: DDS domain id")->capture_default_str();
   app.add_option("--session", net.session, "Networked: session name (the DDS partition)")
       ->capture_default_str();
+  app.add_option("--seat", net.seat, "Networked: the seat (tool) this client drives")
+      ->check(CLI::Range(0, 63))
+      ->capture_default_str();
+  app.add_option("--strength", net.ownership_strength,
+                 "Networked: ownership strength; a higher one takes the seat over from a "
+                 "driving client (instructor), which gets it back when this one stops")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--path-offset", path_offset,
+                 "Networked with --device sim: shift the hand's path by dx dy dz (m), e.g. for a "
+                 "second seat pressing elsewhere")
+      ->expected(3);
   app.add_option("--wait-server", wait_server,
                  "Networked: wait up to this long (s) for the server before starting")
       ->check(CLI::NonNegativeNumber)
@@ -196,6 +148,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-guard", no_guard,
                "Networked: no feedback watchdog and passivity guard (issue #5; on by default "
                "with --server)");
+  app.add_option("--security", security_dir,
+                 "Networked: DDS Security with this folder's certificates and signed documents "
+                 "(docs/SECURITY.md)");
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   if (!mesh_out.empty()) mesh = true;
@@ -214,7 +169,7 @@ int main(int argc, char** argv) {
   }
 
   std::atomic<bool> stop{false};
-  const SignalStop signal_stop(stop);  // first: before any DDS or writer thread exists
+  const hvss::cli::SignalStop signal_stop(stop);  // first: before any DDS or writer thread exists
 
   try {
     hvss::servo::ServoConfig config;
@@ -234,12 +189,21 @@ int main(int argc, char** argv) {
     device_options.target = press_and_stroke;
     device_options.replay_file = replay_file;
     if (server && !scene_file.empty()) {
-      auto path = scene_path(scene_file);
+      const Eigen::Vector3d offset(path_offset[0], path_offset[1], path_offset[2]);
+      if (!offset.allFinite()) {
+        spdlog::error("--path-offset: not a finite vector");
+        return hvss::cli::kUsageError;
+      }
+      auto waypoints = scene_path(scene_file).waypoints();
+      for (auto& w : waypoints) w.position += offset;
+      hvss::loop::Trajectory path(std::move(waypoints));
       device_options.sim.initial_position = path.position(0);
       device_options.target = [path = std::move(path)](double t) { return path.position(t); };
     }
     auto device = hvss::device::make_device(device_name, device_options);
 
+    if (!security_dir.empty())
+      net.dds.extra_xml = hvss::transport::security_config_xml(security_dir);
     std::unique_ptr<hvss::client::ClientNetwork> network;
     std::unique_ptr<hvss::client::MeshSubscriber> meshes;
     if (server) {
@@ -314,7 +278,7 @@ int main(int argc, char** argv) {
           !mesh_out.empty() &&
           meshes->wait_for_final_step(std::chrono::milliseconds(std::llround(mesh_wait * 1e3)));
       const auto m = meshes->snapshot();
-      mesh_json = mesh_stats_json(m, final_step);
+      mesh_json = hvss::client::mesh_stats_json(m, final_step);
       spdlog::info(
           "mesh: {} keyframes and {} deltas applied, {} deltas rejected, {} resyncs, server step "
           "{}{}",
@@ -322,17 +286,7 @@ int main(int argc, char** argv) {
           m.stats.resyncs, m.server_step, final_step ? " (final)" : "");
       if (!mesh_out.empty()) {
         if (!final_step) spdlog::warn("mesh: the server's final mesh step was not reached");
-        nlohmann::json objects = nlohmann::json::array();
-        for (const auto& o : m.meshes) {
-          objects.push_back({{"id", o.object_id},
-                             {"name", o.object},
-                             {"step", o.step},
-                             {"in_sync", o.in_sync},
-                             {"positions", o.positions}});
-        }
-        write_json(
-            mesh_out,
-            {{"at_final_step", final_step}, {"server_step", m.server_step}, {"objects", objects}});
+        hvss::cli::write_json(mesh_out, hvss::client::mesh_positions_json(m, final_step));
       }
     }
 
@@ -353,38 +307,44 @@ int main(int argc, char** argv) {
                        {"commands_dropped", ns->commands_dropped},
                        {"write_failures", ns->write_failures},
                        {"feedback_received", ns->feedback_received},
-                       {"feedback_dropped", ns->feedback_dropped}};
+                       {"feedback_dropped", ns->feedback_dropped},
+                       {"feedback_not_ours", ns->feedback_not_ours},
+                       {"takeovers", ns->takeovers},
+                       {"client_id", ns->client_id},
+                       {"strength", net.ownership_strength}};
         round_trip = {{"median", ns->round_trip_us_median},
                       {"p99", ns->round_trip_us_p99},
                       {"max", ns->round_trip_us_max},
                       {"count", ns->round_trips}};
       }
-      write_json(summary_file, {{"device", std::string(device->name())},
-                                {"local_model", local_model},
-                                {"server", server_json},
-                                {"round_trip_us", round_trip},
-                                {"mesh", mesh_json},
-                                {"accepted_feedback", loop.accepted_feedback()},
-                                {"stopped_early", stop.load()},
-                                {"virtual_clock", virtual_clock},
-                                {"ticks", s.ticks},
-                                {"overruns", s.overruns},
-                                {"tick_work_us",
-                                 {{"median", s.tick_work_us_median},
-                                  {"p99", s.tick_work_us_p99},
-                                  {"max", s.tick_work_us_max}}},
-                                {"lateness_us",
-                                 {{"median", s.lateness_us_median},
-                                  {"p99", s.lateness_us_p99},
-                                  {"max", s.lateness_us_max}}},
-                                {"peak_device_force_n", s.peak_device_force_n},
-                                {"variance", {s.variance.x(), s.variance.y(), s.variance.z()}},
-                                {"dropped_trace_rows", s.dropped_trace_rows},
-                                {"rejected_feedback", loop.rejected_feedback()}});
+      hvss::cli::write_json(summary_file,
+                            {{"device", std::string(device->name())},
+                             {"local_model", local_model},
+                             {"server", server_json},
+                             {"round_trip_us", round_trip},
+                             {"mesh", mesh_json},
+                             {"accepted_feedback", loop.accepted_feedback()},
+                             {"stopped_early", stop.load()},
+                             {"virtual_clock", virtual_clock},
+                             {"ticks", s.ticks},
+                             {"overruns", s.overruns},
+                             {"tick_work_us",
+                              {{"median", s.tick_work_us_median},
+                               {"p99", s.tick_work_us_p99},
+                               {"max", s.tick_work_us_max}}},
+                             {"lateness_us",
+                              {{"median", s.lateness_us_median},
+                               {"p99", s.lateness_us_p99},
+                               {"max", s.lateness_us_max}}},
+                             {"peak_device_force_n", s.peak_device_force_n},
+                             {"variance", {s.variance.x(), s.variance.y(), s.variance.z()}},
+                             {"dropped_trace_rows", s.dropped_trace_rows},
+                             {"rejected_feedback", loop.rejected_feedback()}});
     }
     return 0;
   } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
+    spdlog::error("{}", security_dir.empty() ? std::string(e.what())
+                                             : hvss::transport::security_refusal(e.what()));
     return 1;
   }
 }

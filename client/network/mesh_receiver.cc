@@ -105,18 +105,26 @@ struct MeshSubscriber::Impl {
   // Listener threads (one per reader, possibly different ones): everything below mu.
   void on_keyframe(const transport::Sample<hvss::v1::MeshKeyframe>& s) {
     const std::lock_guard lock(mu);
+    payload_bytes += s.msg.ByteSizeLong();
     receiver.on_keyframe(s.msg);
     cv.notify_all();
   }
   void on_delta(const transport::Sample<hvss::v1::MeshDelta>& s) {
     const std::lock_guard lock(mu);
+    payload_bytes += s.msg.ByteSizeLong();
     receiver.on_delta(s.msg);
     cv.notify_all();
   }
   void on_status(const transport::Sample<hvss::v1::SessionStatus>& s) {
     const std::lock_guard lock(mu);
+    payload_bytes += s.msg.ByteSizeLong();
     state = s.msg.state();
     server_step = s.msg.server_step();
+    server_rate_hz = s.msg.server_rate_hz();
+    scene = s.msg.scene();
+    seats = static_cast<uint32_t>(s.msg.seats_size());
+    seats_connected = 0;
+    for (const auto& seat : s.msg.seats()) seats_connected += seat.connected() ? 1 : 0;
     objects.assign(s.msg.objects().begin(), s.msg.objects().end());
     cv.notify_all();
   }
@@ -137,6 +145,10 @@ struct MeshSubscriber::Impl {
   MeshReceiver receiver;
   std::optional<hvss::v1::SessionState> state;
   uint64_t server_step = 0;
+  double server_rate_hz = 0;
+  uint64_t payload_bytes = 0;
+  std::string scene;
+  uint32_t seats = 0, seats_connected = 0;
   std::vector<std::string> objects;
   // Last: destroyed first, so no callback runs into the members above.
   std::optional<transport::Reader<hvss::v1::MeshKeyframe>> keyframes;
@@ -177,6 +189,11 @@ MeshSubscriberSnapshot MeshSubscriber::snapshot() const {
   s.meshes.assign(impl_->receiver.meshes().begin(), impl_->receiver.meshes().end());
   s.server_state = impl_->state;
   s.server_step = impl_->server_step;
+  s.server_rate_hz = impl_->server_rate_hz;
+  s.payload_bytes = impl_->payload_bytes;
+  s.scene = impl_->scene;
+  s.seats = impl_->seats;
+  s.seats_connected = impl_->seats_connected;
   return s;
 }
 

@@ -11,15 +11,18 @@
 //  * Cyclone's listener thread decodes ToolCommands into the Reader's latest-value slot; it does
 //    nothing else (no writes from listener callbacks);
 //  * the simulation thread wakes at absolute deadlines (clock_nanosleep TIMER_ABSTIME on
-//    CLOCK_MONOTONIC, fixed_rate_schedule.h), takes the newest pose of seat 0 (the tool start
-//    before any command), steps, writes Feedback (with the local contact model of
-//    feedback_model.h) and, every few steps, MeshDeltas. It is the only thread touching the
-//    Simulation. An overrun skips whole missed periods (no catch-up burst) and is counted;
+//    CLOCK_MONOTONIC, fixed_rate_schedule.h), takes the newest pose of every seat (seat_inbox.h;
+//    one seat per tool of the Simulation, a seat without a command within the lease has no tool
+//    in the scene: seat_table.h), steps, writes each present seat's Feedback (with the local
+//    contact model of feedback_model.h) and, every few steps, MeshDeltas. It is the only thread
+//    touching the Simulation. An overrun skips whole missed periods (no catch-up burst) and is
+//    counted;
 //  * the calling thread waits for SIGINT/SIGTERM with sigtimedwait (no handler, so nothing runs in
 //    signal context), logs a status line and writes SessionStatus every second, and ends the run.
 // The caller must have blocked `signals` in every thread (pthread_sigmask before any thread, DDS's
 // included, is created), or they would kill the process instead of ending the run.
 
+#include "common/transport/dds_config.h"
 #include "hvss/v1/scene.pb.h"
 #include "server/loop/simulation.h"
 
@@ -39,6 +42,7 @@ struct NetworkedServerOptions {
   double keyframe_interval_s = 1.0;  // periodic keyframes; 0: only at start (and on overflow)
   double mesh_scale_m = 1e-6;        // delta quantization step
   double mesh_threshold_m = 1e-5;    // smallest vertex change a delta sends
+  transport::DdsConfigOptions dds;   // e.g. the --security fragment (security_config.h)
 };
 
 // One object's exact positions (doubles, x0 y0 z0 x1 ...) at the step of its last mesh message.
@@ -47,6 +51,14 @@ struct FinalMesh {
   std::string object;
   uint64_t step = 0;
   std::vector<double> positions;
+};
+
+struct SeatSummary {
+  uint32_t seat = 0;
+  uint64_t commands = 0;  // valid ToolCommands delivered for the seat
+  uint64_t joins = 0, leaves = 0, driver_changes = 0;
+  uint64_t present_steps = 0;
+  uint64_t last_command_seq = 0;
 };
 
 struct NetworkedServerSummary {
@@ -61,8 +73,9 @@ struct NetworkedServerSummary {
   uint64_t periods = 0;
   double period_s = 0;
   double schedule_elapsed_s = 0;   // schedule start -> end of the last step
-  uint64_t commands_received = 0;  // valid ToolCommands of seat 0
-  uint64_t last_command_seq = 0;   // newest one a step used
+  uint64_t commands_received = 0;  // valid ToolCommands, all seats
+  uint64_t last_command_seq = 0;   // seat 0's newest one a step used
+  std::vector<SeatSummary> seats;  // one per tool of the Simulation
   uint64_t feedback_sent = 0;
   uint64_t write_failures = 0;
   uint64_t mesh_keyframes_sent = 0, mesh_deltas_sent = 0;
@@ -80,8 +93,8 @@ struct NetworkedServerSummary {
   bool stopped_by_signal = false;
 };
 
-// Runs until options.duration_s has passed or one of `signals` arrives. Throws on DDS set-up
-// failure.
+// Runs until options.duration_s has passed or one of `signals` arrives; seats 0 ..
+// sim.tool_count() - 1. Throws on DDS set-up failure.
 NetworkedServerSummary run_networked(loop::Simulation& sim, const v1::Scene& scene,
                                      const NetworkedServerOptions& options,
                                      const sigset_t& signals);
