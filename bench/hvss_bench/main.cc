@@ -1,8 +1,10 @@
 // hvss-bench: the project's experiments, one subcommand each.
 //   table3   the paper's Table III (force variance per method, map, smooth; penetration)
 //   latency  issue #5: the closed loop under one-way delay x jitter x loss, three client strategies
+//   hertz    issue #6: sphere pressed into a block, force-depth per tissue model against Hertz
 //   stability issue #6: where each method fails (stiffness x time step x tool speed), Table I
 
+#include "bench/hvss_bench/hertz.h"
 #include "bench/hvss_bench/latency_sweep.h"
 #include "bench/hvss_bench/stability.h"
 #include "bench/hvss_bench/table3.h"
@@ -12,6 +14,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
 #include <iostream>
 
 int main(int argc, char** argv) {
@@ -105,6 +108,43 @@ int main(int argc, char** argv) {
                       "PREFIX<strategy>_<delay>ms_<jitter>ms_<loss>[_server].csv");
   latency->fallthrough();
 
+  std::string hertz_scene = std::string(HVSS_SOURCE_DIR) + "/scenes/hertz_block.pbtxt";
+  std::vector<std::string> hertz_models{"fem", "mass_point"};
+  hvss::bench::HertzOptions hz;
+  auto* hertz = app.add_subcommand(
+      "hertz",
+      "Rigid sphere pressed quasi-statically into an elastic block: force against depth per "
+      "tissue model, against Hertz (docs/RESULTS.md)");
+  hertz->add_option("--scene", hertz_scene, "Scene file (one deformable object: the block)")
+      ->capture_default_str();
+  hertz->add_option("--models", hertz_models, "Tissue models: fem, mass_point")
+      ->check(CLI::IsMember({"fem", "mass_point"}))
+      ->capture_default_str();
+  hertz->add_option("--depths", hz.depths, "Number of depths (geometric from min to max ratio)")
+      ->check(CLI::Range(2, 100))
+      ->capture_default_str();
+  hertz->add_option("--min-ratio", hz.min_depth_ratio, "Smallest depth / tool radius")
+      ->check(CLI::Range(1e-4, 0.5))
+      ->capture_default_str();
+  hertz->add_option("--max-ratio", hz.max_depth_ratio, "Largest depth / tool radius")
+      ->check(CLI::Range(1e-4, 0.5))
+      ->capture_default_str();
+  hertz
+      ->add_option("--rest-tolerance", hz.rest_tolerance,
+                   "At rest when the tool force spans less than this, relative, over the window")
+      ->check(CLI::Range(1e-12, 1e-2))
+      ->capture_default_str();
+  std::string hertz_mesh;
+  hertz->add_option("--mesh", hertz_mesh, "Replace the block's mesh (e.g. a convergence study)")
+      ->check(CLI::ExistingFile);
+  hertz->add_option("--rest-window", hz.rest_window, "Steps over which rest is judged")
+      ->check(CLI::Range(2, 10000))
+      ->capture_default_str();
+  hertz->add_option("--max-steps", hz.max_steps_per_depth, "Cap of server steps per depth")
+      ->check(CLI::Range(10, 1000000))
+      ->capture_default_str();
+  hertz->add_flag("--json", json, "Print one JSON object instead of the table");
+  hertz->fallthrough();
   hvss::bench::StabilitySpec stab;
   std::vector<double> verlet_dts, implicit_dts{0.004, 0.001};
   std::string stability_csv;
@@ -123,7 +163,9 @@ int main(int argc, char** argv) {
   stability->add_option("--implicit-dt", implicit_dts, "Implicit Euler tissue steps, s")
       ->check(CLI::Range(1e-6, 0.1))
       ->capture_default_str();
-  stability->add_option("--verlet-dt", verlet_dts, "Verlet tissue steps, s (default none: see stability.h)")
+  stability
+      ->add_option("--verlet-dt", verlet_dts,
+                   "Verlet tissue steps, s (default none: see stability.h)")
       ->check(CLI::Range(0.0, 0.1))
       ->capture_default_str();
   stability->add_option("--speeds", stab.speeds, "Tool speed factors (the path run faster)")
@@ -157,6 +199,17 @@ int main(int argc, char** argv) {
       if (!trace_prefix.empty()) hvss::bench::write_traces(trace_prefix, runs);
       std::cout << (json ? hvss::bench::to_json(runs).dump() + "\n"
                          : hvss::bench::format_table(runs));
+    }
+    if (*hertz) {
+      auto scene = hvss::scene::load_scene(hertz_scene);
+      if (!hertz_mesh.empty()) {
+        scene.mutable_objects(0)->set_mesh(std::filesystem::absolute(hertz_mesh).string());
+      }
+      std::vector<hvss::v1::TissueModel> models;
+      for (const auto& m : hertz_models) models.push_back(hvss::scene::tissue_models().at(m));
+      const auto result = hvss::bench::run_hertz(scene, models, hz);
+      std::cout << (json ? hvss::bench::to_json(result).dump() + "\n"
+                         : hvss::bench::format_table(result));
     }
     if (*stability) {
       const auto scene = hvss::scene::load_scene(scene_file);

@@ -130,6 +130,40 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
     }
   }
 
+  corotational_.resize(cs.corotational.size());
+  for (std::size_t c = 0; c < cs.corotational.size(); ++c) {
+    const CorotationalTet& t = cs.corotational[c];
+    const CorotationalTet::Evaluation e = t.evaluate(x);
+    // K_w v / V0 (corotational_tet.h): the damping force and, for the right-hand side, K v.
+    const Eigen::Matrix3d sv = t.warped_stress(e.c, v);
+    const double scale = std::sqrt(t.volume * t.mu * (coef.damping * t.damping + coef.stiffness));
+    CorotationalRow& row = corotational_[c];
+    row.nodes = t.nodes;
+    row.ratio = t.lambda / t.mu;
+    Eigen::Vector3d f0 = Eigen::Vector3d::Zero(), kv0 = Eigen::Vector3d::Zero(),
+                    c0 = Eigen::Vector3d::Zero();
+    for (int j = 0; j < 3; ++j) {
+      const mesh::Index i = t.nodes[j + 1];
+      const Eigen::Vector3d k = t.volume * (sv * e.c[j]);  // (K_w v)_j
+      const Eigen::Vector3d fj = -t.volume * (e.p * t.b[j]) - t.damping * k;
+      f[i] += fj;
+      f0 -= fj;
+      if (want_kv) {
+        kv[i] += k;
+        kv0 -= k;
+      }
+      row.c[j] = scale * e.c[j];
+      c0 -= row.c[j];
+      // Diagonal block |c|^2 I + (1 + ratio) c c^T (upper triangle).
+      add_outer_upper(inv_diag_[i], row.c[j], 1 + row.ratio);
+      inv_diag_[i].diagonal().array() += row.c[j].squaredNorm();
+    }
+    f[t.nodes[0]] += f0;
+    if (want_kv) kv[t.nodes[0]] += kv0;
+    add_outer_upper(inv_diag_[t.nodes[0]], c0, 1 + row.ratio);
+    inv_diag_[t.nodes[0]].diagonal().array() += c0.squaredNorm();
+  }
+
   external_.assign(external.begin(), external.end());
   for (ExternalStiffness& e : external_) {
     const auto i = static_cast<std::size_t>(e.node);
@@ -189,6 +223,38 @@ void LinearisedSystem::apply(std::span<const Eigen::Vector3d> p,
     d *= r.s;
     for (int a = 0; a < 5; ++a) y[r.nodes[a]] += r.c[a] * d;
   }
+  for (const CorotationalRow& r : corotational_) {
+    // H = sum_j (p_j - p_0) c_j^T, sigma = H + H^T + ratio tr(H) I (symmetric), o_j = sigma c_j.
+    // Written in scalars: 54 multiply-adds; Eigen's 3x3 temporaries cost ~30 % more here.
+    const Eigen::Vector3d& p0 = p[r.nodes[0]];
+    const Eigen::Vector3d d1 = p[r.nodes[1]] - p0, d2 = p[r.nodes[2]] - p0, d3 = p[r.nodes[3]] - p0;
+    const Eigen::Vector3d &c1 = r.c[0], &c2 = r.c[1], &c3 = r.c[2];
+    const double h00 = d1[0] * c1[0] + d2[0] * c2[0] + d3[0] * c3[0];
+    const double h01 = d1[0] * c1[1] + d2[0] * c2[1] + d3[0] * c3[1];
+    const double h02 = d1[0] * c1[2] + d2[0] * c2[2] + d3[0] * c3[2];
+    const double h10 = d1[1] * c1[0] + d2[1] * c2[0] + d3[1] * c3[0];
+    const double h11 = d1[1] * c1[1] + d2[1] * c2[1] + d3[1] * c3[1];
+    const double h12 = d1[1] * c1[2] + d2[1] * c2[2] + d3[1] * c3[2];
+    const double h20 = d1[2] * c1[0] + d2[2] * c2[0] + d3[2] * c3[0];
+    const double h21 = d1[2] * c1[1] + d2[2] * c2[1] + d3[2] * c3[1];
+    const double h22 = d1[2] * c1[2] + d2[2] * c2[2] + d3[2] * c3[2];
+    const double vol = r.ratio * (h00 + h11 + h22);
+    const double s00 = 2 * h00 + vol, s11 = 2 * h11 + vol, s22 = 2 * h22 + vol;
+    const double s01 = h01 + h10, s02 = h02 + h20, s12 = h12 + h21;
+    const Eigen::Vector3d o1(s00 * c1[0] + s01 * c1[1] + s02 * c1[2],
+                             s01 * c1[0] + s11 * c1[1] + s12 * c1[2],
+                             s02 * c1[0] + s12 * c1[1] + s22 * c1[2]);
+    const Eigen::Vector3d o2(s00 * c2[0] + s01 * c2[1] + s02 * c2[2],
+                             s01 * c2[0] + s11 * c2[1] + s12 * c2[2],
+                             s02 * c2[0] + s12 * c2[1] + s22 * c2[2]);
+    const Eigen::Vector3d o3(s00 * c3[0] + s01 * c3[1] + s02 * c3[2],
+                             s01 * c3[0] + s11 * c3[1] + s12 * c3[2],
+                             s02 * c3[0] + s12 * c3[1] + s22 * c3[2]);
+    y[r.nodes[0]] -= o1 + o2 + o3;
+    y[r.nodes[1]] += o1;
+    y[r.nodes[2]] += o2;
+    y[r.nodes[3]] += o3;
+  }
   for (const ExternalStiffness& e : external_) y[e.node] += e.stiffness * p[e.node];
   for (std::size_t i = 0; i < y.size(); ++i) {
     if (fixed_[i]) y[i].setZero();
@@ -196,6 +262,36 @@ void LinearisedSystem::apply(std::span<const Eigen::Vector3d> p,
 }
 
 namespace {
+
+// The six rank-one rows of a corotational row: K_w / scale^2 = sum_m kappa_m g_m g_m^T with the
+// linear strain eps(H) = sym(sum_j p_j c_j^T) projected on an orthonormal basis E_m of the
+// symmetric matrices, eps:E_m = sum_j p_j . (E_m c_j), and the isotropic elasticity
+// 2 eps:eps + ratio tr(eps)^2 diagonal in it: kappa = 2 on the five deviatoric E_m,
+// 2 + 3 ratio on E = I / sqrt(3). calls visit(nodes, g) with g_j = sqrt(kappa_m) E_m c_j.
+template <class Row, class Visit>
+void corotational_rank_one_rows(const Row& r, Visit&& visit) {
+  static const std::array<Eigen::Matrix3d, 6> basis = [] {
+    std::array<Eigen::Matrix3d, 6> e;
+    const double s2 = std::sqrt(0.5), s3 = std::sqrt(1.0 / 3), s6 = std::sqrt(1.0 / 6);
+    e[0] << 0, s2, 0, s2, 0, 0, 0, 0, 0;
+    e[1] << 0, 0, s2, 0, 0, 0, s2, 0, 0;
+    e[2] << 0, 0, 0, 0, 0, s2, 0, s2, 0;
+    e[3] << s2, 0, 0, 0, -s2, 0, 0, 0, 0;
+    e[4] << s6, 0, 0, 0, s6, 0, 0, 0, -2 * s6;
+    e[5] = s3 * Eigen::Matrix3d::Identity();
+    return e;
+  }();
+  for (int m = 0; m < 6; ++m) {
+    const double k = std::sqrt(m < 5 ? 2.0 : 2.0 + 3.0 * r.ratio);
+    std::array<Eigen::Vector3d, 4> g;
+    g[0].setZero();
+    for (int j = 0; j < 3; ++j) {
+      g[j + 1] = k * (basis[m] * r.c[j]);
+      g[0] -= g[j + 1];
+    }
+    visit(r.nodes, g);
+  }
+}
 
 // Accumulates rank-one rows w w^T of A into P^T A P: w has entries g_a on nodes a; its coarse
 // image has, per aggregate k, u_k = sum_{a in k} [g_a; arm_a x g_a] (translation; rotation).
@@ -224,10 +320,16 @@ class GalerkinAccumulator {
     }
     // One aggregate and every node free: a rigid-invariant row, zero up to rounding.
     if (count == 0 || (count == 1 && all_free(nodes))) return;
+    // Fixed-size blocks: a dynamic-size outer product here allocated a temporary per pair (the
+    // FEM tier adds six rows per element, which made the refresh steps its p99).
     for (std::size_t s = 0; s < count; ++s) {
       for (std::size_t t = 0; t < count; ++t) {
-        out_.block(per_ * key[s], per_ * key[t], per_, per_) +=
-            u[s].head(per_) * u[t].head(per_).transpose();
+        if (per_ == 6) {
+          out_.block<6, 6>(6 * key[s], 6 * key[t]).noalias() += u[s] * u[t].transpose();
+        } else {
+          out_.block<3, 3>(3 * key[s], 3 * key[t]).noalias() +=
+              u[s].template head<3>() * u[t].template head<3>().transpose();
+        }
       }
     }
   }
@@ -294,6 +396,17 @@ Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
       acc.add(r.nodes, g);
     }
   }
+  const auto agg = coarse.aggregate_of();
+  for (const CorotationalRow& r : corotational_) {
+    // Inside one aggregate with every node free: all six rows are skipped by add(); skip the
+    // element before building them (most elements; this was 6 % of an FEM kidney step).
+    const int k = agg[r.nodes[0]];
+    if (k >= 0 && agg[r.nodes[1]] == k && agg[r.nodes[2]] == k && agg[r.nodes[3]] == k) continue;
+    corotational_rank_one_rows(
+        r, [&](const std::array<mesh::Index, 4>& nodes, const std::array<Eigen::Vector3d, 4>& g) {
+          acc.add(nodes, g);
+        });
+  }
   return out;
 }
 
@@ -324,6 +437,15 @@ void LinearisedSystem::gershgorin_rows(std::span<const double> w, std::span<doub
     double sum = 0;
     for (int a = 0; a < 5; ++a) sum += std::abs(r.c[a]) * w[r.nodes[a]];
     for (int a = 0; a < 5; ++a) row[r.nodes[a]] += r.s * std::abs(r.c[a]) * w[r.nodes[a]] * sum;
+  }
+  for (const CorotationalRow& cr : corotational_) {
+    corotational_rank_one_rows(
+        cr, [&](const std::array<mesh::Index, 4>& nodes, const std::array<Eigen::Vector3d, 4>& g) {
+          Row<4> r;
+          r.nodes = nodes;
+          r.g = g;
+          rank_one(r);
+        });
   }
 }
 
