@@ -1,5 +1,7 @@
 #include "bench/hvss_bench/hertz.h"
 
+#include "common/stats/thread_cpu_time.h"
+
 #include "server/loop/simulation.h"
 #include "server/scene/method_names.h"
 #include "server/scene/scene_meshes.h"
@@ -16,12 +18,6 @@
 
 namespace hvss::bench {
 namespace {
-
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 // Holds the tool at `centre` until the block is at rest; returns the force then and the steps.
 std::pair<double, int> settle(loop::Simulation& sim, const Eigen::Vector3d& centre,
@@ -57,7 +53,7 @@ HertzRun run_model(v1::Scene scene, v1::TissueModel model, const HertzOptions& o
   double top = -1e300;
   for (const auto& p : tissue.model.rest_positions()) top = std::max(top, p.z());
   loop::Simulation sim(scene, std::move(tissue));
-  const double cpu0 = thread_cpu_seconds();
+  const double cpu0 = stats::thread_cpu_seconds();
   for (int k = 0; k < o.depths; ++k) {
     const double ratio =
         o.depths == 1 ? o.min_depth_ratio
@@ -75,7 +71,7 @@ HertzRun run_model(v1::Scene scene, v1::TissueModel model, const HertzOptions& o
                      1e3,
                  steps);
   }
-  run.cpu_s = thread_cpu_seconds() - cpu0;
+  run.cpu_s = stats::thread_cpu_seconds() - cpu0;
   const auto& m = scene.objects(0).material();
   run.rel_error = max_relative_error(run.samples, m.youngs_modulus_pa(), m.poisson_ratio(), radius);
   run.exponent = fitted_exponent(run.samples);

@@ -1,5 +1,7 @@
 #include "bench/hvss_bench/stability.h"
 
+#include "common/stats/thread_cpu_time.h"
+
 #include "server/deformation/insert_spring_deformation.h"
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
@@ -29,12 +31,6 @@ constexpr double kJumpFloor = 0.1;         // N
 constexpr int kJumpsToFail = 5;
 constexpr double kSettledEnergy = 1e-6;  // J
 constexpr double kSettleTime = 1.0;      // s at the path's end position, whatever the speed
-
-double thread_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
 
 const char* integrator_name(v1::Integrator i) {
   return i == v1::VERLET ? "verlet" : "implicit_euler";
@@ -132,7 +128,7 @@ StabilityRun run_stability(const v1::Scene& base, const StabilityCase& c, bool g
   };
   double previous_force = 0;
   int jumps = 0;
-  const double cpu0 = thread_cpu_ms();
+  const double cpu0 = 1e3 * stats::thread_cpu_seconds();
   while (sim.time() < end - 1e-9) {
     const double t = sim.time() + sim.period();
     const loop::StepResult r = sim.step(path.position(t * c.speed));
@@ -158,7 +154,7 @@ StabilityRun run_stability(const v1::Scene& base, const StabilityCase& c, bool g
     previous_force = f;
     if (!run.stable && !guard) break;  // the map needs the first reason only
   }
-  run.cpu_ms = thread_cpu_ms() - cpu0;
+  run.cpu_ms = 1e3 * stats::thread_cpu_seconds() - cpu0;
   if (run.stable || guard) run.final_kinetic_j = sim.tissue().model.kinetic_energy();
   if (run.stable && end >= duration && run.final_kinetic_j > kSettledEnergy) {
     fail("not_settled", end);

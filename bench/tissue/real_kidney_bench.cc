@@ -15,18 +15,13 @@
 #include <vector>
 
 #include "bench/tissue/real_scene.h"
+#include "common/stats/thread_cpu_time.h"
 
 namespace hvss::tissue::bench {
 namespace {
 
 constexpr double kDt = 2e-3;           // the scene's tissue_dt_s
 constexpr double kPressNewtons = 0.1;  // ~ the penalty force of a 5 mm press at 300 N/m... x3
-
-double thread_cpu_us() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_nsec) * 1e-3;
-}
 
 // Per-step CPU time and CG iterations, reported as counters.
 struct StepLog {
@@ -56,9 +51,9 @@ struct StepLog {
 };
 
 void step_timed(RealScene& s, StepLog& log) {
-  const double t0 = thread_cpu_us();
+  const double t0 = 1e6 * stats::thread_cpu_seconds();
   s.model.step(kDt);
-  log.record(thread_cpu_us() - t0, s.model.last_step_stats());
+  log.record(1e6 * stats::thread_cpu_seconds() - t0, s.model.last_step_stats());
 }
 
 // Load cases of the implicit step. Each repetition builds the scene, brings it to the state to
@@ -74,9 +69,9 @@ void BM_RealImplicitStep(benchmark::State& state) {
   const auto which = static_cast<Case>(state.range(0));
   // variant 10 + w: the corotational FEM tier (every object) with warm-start order w.
   const bool fem = state.range(1) >= 10;
-  RealScene s = make_real_scene(
-      IntegratorKind::implicit_euler, {}, 6,
-      fem ? std::optional(v1::COROTATIONAL_FEM) : std::optional(v1::MASS_POINT));
+  RealScene s =
+      make_real_scene(IntegratorKind::implicit_euler, {}, 6,
+                      fem ? std::optional(v1::COROTATIONAL_FEM) : std::optional(v1::MASS_POINT));
   {  // variant: warm-start extrapolation order
     ImplicitSolverOptions o = s.model.solver_options();
     o.warm_start_order = static_cast<int>(state.range(1) % 10);

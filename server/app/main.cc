@@ -113,6 +113,8 @@ int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& 
             {{"mean", s.model_normal_stiffness_mean}, {"max", s.model_normal_stiffness_max}}}}},
          {"peak_force_n", s.peak_force_n},
          {"non_finite_steps", s.non_finite_steps},
+         {"guarded_steps", s.guarded_steps},
+         {"force_limited_steps", s.force_limited_steps},
          {"dropped", s.dropped},
          {"stopped_by_signal", s.stopped_by_signal}});
   }
@@ -232,7 +234,9 @@ int main(int argc, char** argv) {
                              {"force", sim.force_name()},
                              {"peak_force_n", s.peak_force_n},
                              {"max_penetration_m", s.max_penetration_m},
-                             {"non_finite_steps", s.non_finite_steps}});
+                             {"non_finite_steps", s.non_finite_steps},
+                             {"guarded_steps", s.guarded_steps},
+                             {"force_limited_steps", s.force_limited_steps}});
     }
     return s.non_finite_steps == 0 ? 0 : 3;
   } catch (const hvss::deformation::NotImplemented& e) {

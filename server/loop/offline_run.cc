@@ -1,6 +1,7 @@
 #include "server/loop/offline_run.h"
 
 #include "common/stats/percentile.h"
+#include "common/stats/thread_cpu_time.h"
 
 #include <spdlog/spdlog.h>
 
@@ -10,15 +11,6 @@
 #include <vector>
 
 namespace hvss::loop {
-namespace {
-
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-}  // namespace
 
 trace::TraceSchema offline_trace_schema() {
   return {"server_offline",
@@ -54,7 +46,7 @@ OfflineSummary run_offline(Simulation& sim, const Trajectory& path, const StepOb
   const long steps = static_cast<long>(std::ceil(path.duration() / sim.period() - 1e-9));
   std::vector<double> step_us;
   step_us.reserve(static_cast<std::size_t>(steps));
-  const double cpu_start = thread_cpu_seconds();
+  const double cpu_start = stats::thread_cpu_seconds();
   for (long i = 0; i < steps; ++i) {
     // The tool is where the path is at the end of this step.
     const Eigen::Vector3d target = path.position(static_cast<double>(i + 1) * sim.period());
@@ -66,9 +58,11 @@ OfflineSummary run_offline(Simulation& sim, const Trajectory& path, const StepOb
     out.peak_force_n = std::max(out.peak_force_n, r.force.norm());
     out.max_penetration_m = std::max(out.max_penetration_m, r.penetration);
     if (!r.finite) ++out.non_finite_steps;
+    if (r.health != StepHealth::kOk) ++out.guarded_steps;
+    if (r.force_limited) ++out.force_limited_steps;
     if (observe) observe(r, us);
   }
-  out.cpu_ms = 1e3 * (thread_cpu_seconds() - cpu_start);
+  out.cpu_ms = 1e3 * (stats::thread_cpu_seconds() - cpu_start);
   out.steps = steps;
   out.sim_ms = 1e3 * sim.time();
   out.realtime_factor = out.cpu_ms > 0 ? out.sim_ms / out.cpu_ms : 0;

@@ -20,6 +20,8 @@ struct OfflineSummary {
   double peak_force_n = 0;
   double max_penetration_m = 0;
   int non_finite_steps = 0;
+  int guarded_steps = 0;        // subdivided or undone by the stability guard
+  int force_limited_steps = 0;  // force scaled down to the guard's bound
 };
 
 // Called after every step with its result and its wall time (µs).

@@ -287,12 +287,14 @@ class Server {
           connected |= uint64_t{1} << i;
           seat_clients_[i].store(seat.command.client_id, std::memory_order_relaxed);
         } else if (event == SeatEvent::kLeft) {
-          stiffness[i] = ContactStiffnessEstimator(stiffness_settings);
+          stiffness[i].reset();
         }
       }
       live_.connected_seats.store(connected, std::memory_order_relaxed);
       sim_.step(targets, results);
       ++step;
+      // The guard's verdict is the step's, the same for every tool (loop/stability_guard.h).
+      if (results[0].health != loop::StepHealth::kOk) ++summary_.guarded_steps;
 
       for (int i = 0; i < seats_; ++i) {
         if (!targets[i].present) continue;
@@ -300,6 +302,7 @@ class Server {
         const SeatCommand& command = seat_table_.seat(i).command;
         if (!r.finite) ++summary_.non_finite_steps;
         if (r.contact) ++summary_.contact_steps;
+        if (r.force_limited) ++summary_.force_limited_steps;
         summary_.peak_force_n = std::max(summary_.peak_force_n, r.force.norm());
         fb.set_seat(static_cast<uint32_t>(i));
         fb.set_command_seq(command.seq);

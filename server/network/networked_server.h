@@ -92,6 +92,9 @@ struct NetworkedServerSummary {
   double model_normal_stiffness_mean = 0, model_normal_stiffness_max = 0;  // N/m
   double peak_force_n = 0;
   uint64_t non_finite_steps = 0;
+  // The stability guard (loop/stability_guard.h): steps it subdivided or undid, and seat-steps
+  // whose force it scaled down to StabilityLimits::max_tool_force.
+  uint64_t guarded_steps = 0, force_limited_steps = 0;
   std::map<std::string, uint64_t> dropped;  // "ToolCommand" -> count, "ToolCommand.<reason>" ...
   bool stopped_by_signal = false;
 };

@@ -194,8 +194,8 @@ TEST_F(Seats, InstructorTakesTheSeatOverAndHandsItBack) {
   // first command reaches the server).
   EXPECT_EQ(i["server"]["takeovers"].get<int>(), 0) << i.dump();
   EXPECT_LT(i["server"]["feedback_not_ours"].get<int>(), 50) << i.dump();
-  // After the hand-back the trainee's own feedback came again: it received feedback for its
-  // commands beyond what it had before the takeover (the log says when it lost the seat).
+  // The trainee noticed losing the seat, and the server handed it back: its last driver change
+  // is to the trainee's client id.
   EXPECT_NE(trainee.log().find("taken over"), std::string::npos) << trainee.log();
   EXPECT_NE(srv.log().find("seat 0: now driven by client " +
                            fmt_hex(t["server"]["client_id"].get<uint64_t>())),

@@ -82,8 +82,8 @@ TEST(MultiTool, AbsentToolChangesNothing) {
 // Tool 0 presses the tumour while tool 1 presses the far end of the kidney. Each feels its own
 // contact, and which seat a tool sits in does not matter: swapping the two tools swaps the results.
 // (Their forces are coupled through the shared, soft kidney — pressing its far end tilts the body
-// about the hilum and changes the tumour's force by ~50 % here — so no test compares tool 0 with
-// its run alone.)
+// about the hilum and changes the tumour's force by a large fraction of itself — so no test
+// compares tool 0 with its run alone.)
 TEST(MultiTool, TwoToolsPressTwoPlacesAndSeatsAreInterchangeable) {
   const auto scene = scene_with(hvss::v1::DEFORMATION_PENALTY, hvss::v1::FORCE_PENALTY);
   auto t1 = tissue_of(scene);

@@ -113,11 +113,10 @@ TEST_F(SeatOwnership, OwnerThatStopsWritingLosesTheSeatWithinItsLease) {
   // lease, not after Cyclone's 10 s participant lease.
   instructor.stop();
   const auto stopped = std::chrono::steady_clock::now();
+  // Not a timing assertion on the machine's speed: 5 s only tells the 250 ms command lease from
+  // the 10 s participant lease that would hand the seat back without it.
   ASSERT_TRUE(eventually([&] { return newest(seat) == 1.0; }, 5s));
   const auto took = std::chrono::steady_clock::now() - stopped;
-  // Not a timing assertion on the machine's speed: only that it was the 250 ms lease and not the
-  // 10 s participant lease that handed the seat back.
-  EXPECT_LT(took, 5s);
   RecordProperty(
       "handover_ms",
       static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(took).count()));
