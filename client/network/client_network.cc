@@ -1,6 +1,6 @@
 #include "client/network/client_network.h"
 
-#include "common/stats/percentile.h"
+#include "common/stats/log_histogram.h"
 #include "common/transport/clock.h"
 #include "common/transport/participant.h"
 #include "common/transport/reader.h"
@@ -20,8 +20,6 @@ namespace {
 // Send times are kept for the last kSendSlots command seqs (1 s at 1 kHz): a feedback echoing an
 // older seq has no round trip (it cannot happen with a live server).
 constexpr std::size_t kSendSlots = 1024;
-// Round-trip samples kept (1 h at 1 kHz); later ones only count.
-constexpr std::size_t kMaxRoundTrips = 3'600'000;
 
 void set(v1::Vec3& v, const std::array<double, 3>& x) {
   v.set_x(x[0]);
@@ -67,9 +65,7 @@ struct ClientNetwork::Impl {
       : domain(o.domain, o.dds),
         participant(domain, o.session, {.impairment = o.impairment}),
         commands(participant, o.ownership_strength),
-        client_id(id) {
-    round_trip_us.reserve(kMaxRoundTrips);
-  }
+        client_id(id) {}
 
   // Listener thread: the only writer of `feedback` and of the round-trip samples.
   void on_feedback(const transport::Sample<v1::Feedback>& s) {
@@ -91,9 +87,7 @@ struct ClientNetwork::Impl {
     if (sent_seq[i].load(std::memory_order_acquire) != seq) return;
     const int64_t rtt = s.recv_stamp_ns - sent_ns[i].load(std::memory_order_relaxed);
     round_trips.fetch_add(1, std::memory_order_relaxed);
-    if (round_trip_us.size() < round_trip_us.capacity()) {
-      round_trip_us.push_back(static_cast<double>(rtt) * 1e-3);
-    }
+    round_trip_us.add(static_cast<double>(rtt) * 1e-3);
   }
 
   transport::Domain domain;
@@ -104,7 +98,7 @@ struct ClientNetwork::Impl {
   std::array<std::atomic<int64_t>, kSendSlots> sent_ns{};
   std::array<std::atomic<uint64_t>, kSendSlots> sent_seq{};
   uint64_t last_echoed = 0;           // listener thread
-  std::vector<double> round_trip_us;  // listener thread; read after the reader is gone
+  stats::LogHistogram round_trip_us;  // listener thread; read after the reader is gone
   std::atomic<uint64_t> round_trips{0};
   uint64_t client_id;
   std::atomic<bool> driving{false};  // listener: the last feedback was for our commands
@@ -206,9 +200,9 @@ ClientNetworkStats ClientNetwork::stats() const {
   s.takeovers = impl_->takeovers.load(std::memory_order_relaxed);
   s.client_id = client_id_;
   const auto& rt = impl_->round_trip_us;
-  s.round_trip_us_median = stats::percentile(rt, 0.5);
-  s.round_trip_us_p99 = stats::percentile(rt, 0.99);
-  s.round_trip_us_max = rt.empty() ? 0 : *std::max_element(rt.begin(), rt.end());
+  s.round_trip_us_median = rt.quantile(0.5);
+  s.round_trip_us_p99 = rt.quantile(0.99);
+  s.round_trip_us_max = rt.max();
   return s;
 }
 

@@ -1,7 +1,7 @@
 #include "client/servo/servo_loop.h"
 
 #include "client/render/stiffness_limit.h"
-#include "common/stats/percentile.h"
+#include "common/stats/log_histogram.h"
 
 #include <time.h>
 
@@ -183,9 +183,7 @@ RunStats run(ServoLoop& loop, const RunOptions& options) {
   if (!(options.duration_s > 0)) throw std::invalid_argument("run: duration must be > 0");
   const auto period_ns = static_cast<std::int64_t>(std::llround(loop.period() * 1e9));
   const auto planned = static_cast<std::size_t>(std::llround(options.duration_s / loop.period()));
-  std::vector<double> work_us, late_us;
-  work_us.reserve(planned);
-  late_us.reserve(planned);
+  stats::LogHistogram work_us, late_us;  // fixed size: a session of any length
 
   RunStats stats;
   const std::int64_t start = options.virtual_clock ? 0 : monotonic_ns() + period_ns;
@@ -204,8 +202,8 @@ RunStats run(ServoLoop& loop, const RunOptions& options) {
     const std::int64_t begin = monotonic_ns();
     const TraceRow& row = loop.tick(woke);
     const std::int64_t end = monotonic_ns();
-    work_us.push_back(static_cast<double>(end - begin) * 1e-3);
-    if (!options.virtual_clock) late_us.push_back(static_cast<double>(woke - deadline) * 1e-3);
+    work_us.add(static_cast<double>(end - begin) * 1e-3);
+    if (!options.virtual_clock) late_us.add(static_cast<double>(woke - deadline) * 1e-3);
     if (options.trace != nullptr && !options.trace->try_push(row)) ++stats.dropped_trace_rows;
     ++stats.ticks;
     deadline += period_ns;
@@ -216,16 +214,12 @@ RunStats run(ServoLoop& loop, const RunOptions& options) {
       deadline += (end - deadline) / period_ns * period_ns;
     }
   }
-  if (!work_us.empty()) {
-    stats.tick_work_us_median = stats::percentile(work_us, 0.5);
-    stats.tick_work_us_p99 = stats::percentile(work_us, 0.99);
-    stats.tick_work_us_max = *std::max_element(work_us.begin(), work_us.end());
-  }
-  if (!late_us.empty()) {
-    stats.lateness_us_median = stats::percentile(late_us, 0.5);
-    stats.lateness_us_p99 = stats::percentile(late_us, 0.99);
-    stats.lateness_us_max = *std::max_element(late_us.begin(), late_us.end());
-  }
+  stats.tick_work_us_median = work_us.quantile(0.5);
+  stats.tick_work_us_p99 = work_us.quantile(0.99);
+  stats.tick_work_us_max = work_us.max();
+  stats.lateness_us_median = late_us.quantile(0.5);
+  stats.lateness_us_p99 = late_us.quantile(0.99);
+  stats.lateness_us_max = late_us.max();
   stats.peak_device_force_n = loop.peak_device_force();
   stats.variance = loop.force_variance();
   return stats;

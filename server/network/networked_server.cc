@@ -1,6 +1,6 @@
 #include "server/network/networked_server.h"
 
-#include "common/stats/percentile.h"
+#include "common/stats/log_histogram.h"
 #include "common/transport/clock.h"
 #include "common/transport/mesh_codec.h"
 #include "common/transport/participant.h"
@@ -27,8 +27,6 @@ namespace {
 
 using transport::monotonic_ns;
 
-// Step-time samples kept for the summary when the run has no planned duration (1 h at 500 Hz).
-constexpr std::size_t kMaxUnplannedSamples = 1'800'000;
 // How long a stopping server waits for its readers to acknowledge the final mesh and status.
 constexpr std::chrono::milliseconds kFinalAckTimeout{2000};
 
@@ -105,10 +103,6 @@ class Server {
     next_keyframe_step_ =
         keyframe_hz_ > 0 ? std::max<uint64_t>(1, event_step(1, rate, keyframe_hz_)) : 0;
     summary_.mesh_error_bound_m = std::max(options.mesh_scale_m / 2, options.mesh_threshold_m);
-    const std::size_t planned = options.duration_s > 0
-                                    ? static_cast<std::size_t>(options.duration_s * rate * 1.1) + 16
-                                    : kMaxUnplannedSamples;
-    step_us_.reserve(planned);
     const auto& model = sim.tissue().model;
     for (int b = 0; b < model.body_count(); ++b) {
       meshes_.push_back(
@@ -153,9 +147,9 @@ class Server {
     s.overruns = live_.overruns.load();
     s.elapsed_s = static_cast<double>(t1 - t0) * 1e-9;
     s.rate_hz = s.elapsed_s > 0 ? static_cast<double>(s.steps) / s.elapsed_s : 0;
-    s.step_us_median = stats::percentile(step_us_, 0.5);
-    s.step_us_p99 = stats::percentile(step_us_, 0.99);
-    s.step_us_max = step_us_.empty() ? 0 : *std::max_element(step_us_.begin(), step_us_.end());
+    s.step_us_median = step_us_.quantile(0.5);
+    s.step_us_p99 = step_us_.quantile(0.99);
+    s.step_us_max = step_us_.max();
     s.commands_received = commands_.delivered();
     s.last_command_seq = live_.last_command_seq.load();
     for (int i = 0; i < seats_; ++i) {
@@ -332,7 +326,7 @@ class Server {
 
       const int64_t end = monotonic_ns();
       const auto ns = static_cast<uint64_t>(end - begin);
-      if (step_us_.size() < step_us_.capacity()) step_us_.push_back(static_cast<double>(ns) * 1e-3);
+      step_us_.add(static_cast<double>(ns) * 1e-3);
       live_.step_ns_sum.fetch_add(ns, std::memory_order_relaxed);
       if (ns > live_.step_ns_max.load(std::memory_order_relaxed)) {
         live_.step_ns_max.store(ns, std::memory_order_relaxed);  // single writer: no CAS needed
@@ -451,7 +445,7 @@ class Server {
   uint64_t mesh_events_ = 1, keyframes_ = 1;              // index of the next event
   v1::MeshKeyframe keyframe_;  // reused: a keyframe's buffers are allocated once
   std::vector<MeshStream> meshes_;
-  std::vector<double> step_us_;
+  stats::LogHistogram step_us_;     // the whole session, in fixed memory
   NetworkedServerSummary summary_;  // sim thread while running, then the caller
   LiveCounters live_;
   std::atomic<bool> stop_{false};
