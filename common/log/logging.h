@@ -11,7 +11,8 @@ namespace hvss::log {
 // Names accepted by --log-level, in increasing severity.
 const std::vector<std::string>& level_names();
 
-// Configures the default spdlog logger (stderr, colour when a terminal). Throws
+// Configures the default spdlog logger (stderr, colour when a terminal) and sends libprotobuf's
+// own log lines to it at debug level (logging.cc says why). Throws
 // std::invalid_argument naming the level if it is not one of level_names().
 void configure(std::string_view level);
 

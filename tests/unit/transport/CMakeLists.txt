@@ -5,7 +5,7 @@ hvss_add_test(NAME transport_codec_test
     dds_config_test.cc
     mesh_codec_test.cc
     security_config_test.cc
-  LIBS hvss_transport
+  LIBS hvss_transport hvss_log
   LABELS unit)
 
 # Creates participants on the embedded loopback config; each test process picks its own domain id

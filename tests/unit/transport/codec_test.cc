@@ -4,7 +4,10 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
 
+#include "common/log/logging.h"
 #include "common/transport/codec.h"
 #include "common/transport/latest_slot.h"
 
@@ -62,6 +65,35 @@ TEST(Codec, GarbageIsMalformed) {
   ToolCommand out;
   EXPECT_EQ(decode_payload(header(Kind::kToolCommand, 0), bytes(junk), out),
             DropReason::kMalformed);
+}
+
+// A string field with invalid UTF-8 fails proto3's parse: the message is dropped as malformed
+// (and counted by the reader), and libprotobuf's own per-message ERROR line is sent to spdlog at
+// debug level instead of stderr, so a malformed peer cannot flood the log (common/log).
+TEST(Codec, InvalidUtf8IsMalformedAndProtobufsLineIsDebugOnly) {
+  hvss::log::configure("info");
+  auto ring = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(16);
+  spdlog::default_logger()->sinks().push_back(ring);
+  spdlog::default_logger()->set_level(spdlog::level::debug);
+
+  hvss::v1::SessionStatus status;
+  status.set_session("ok");
+  std::string buf;
+  ASSERT_TRUE(encode_payload(status, buf));
+  const auto at = buf.find("ok");
+  ASSERT_NE(at, std::string::npos);
+  buf[at] = '\xff';  // not UTF-8
+  hvss::v1::SessionStatus out;
+  EXPECT_EQ(decode_payload(header(Kind::kSessionStatus, 0), bytes(buf), out),
+            DropReason::kMalformed);
+
+  const auto lines = ring->last_raw();
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.back().level, spdlog::level::debug);
+  EXPECT_NE(std::string(lines.back().payload.data(), lines.back().payload.size()).find("UTF-8"),
+            std::string::npos);
+  spdlog::default_logger()->sinks().pop_back();
+  spdlog::default_logger()->set_level(spdlog::level::info);
 }
 
 TEST(Codec, OversizedIsNotParsed) {
