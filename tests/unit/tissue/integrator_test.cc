@@ -66,6 +66,12 @@ TEST(TissueIntegrators, ImplicitEulerConservesMomentumAndDissipatesEnergy) {
     m.move_node(i, m.positions()[i] + random_vector(rng, 1e-3), random_vector(rng, 0.02));
   }
   const Eigen::Vector3d p0 = momentum(m);
+  // The drift is measured against the momentum the nodes carry, sum m|v|, not against their sum
+  // p0: the random velocities largely cancel, and the drift comes from the CG residual on the
+  // nodes' own momenta. (gcc Release: |p0| = 0.26 of it, drift 5.7e-11, this bound 4.8e-10; the
+  // clang ASan build has a smaller |p0|, and the old bound 1e-6 |p0| failed there at 5.0e-11.)
+  double carried = 0;
+  for (int i = 0; i < m.node_count(); ++i) carried += m.masses()[i] * m.velocities()[i].norm();
   double e_prev = m.kinetic_energy() + m.potential_energy();
   for (int s = 0; s < 200; ++s) {
     m.step(kServerDt);
@@ -73,7 +79,7 @@ TEST(TissueIntegrators, ImplicitEulerConservesMomentumAndDissipatesEnergy) {
     EXPECT_LE(e, e_prev * (1 + 1e-6)) << "step " << s;  // backward Euler only dissipates
     e_prev = e;
   }
-  EXPECT_LE((momentum(m) - p0).norm(), 1e-6 * p0.norm() + 1e-12);
+  EXPECT_LE((momentum(m) - p0).norm(), 1e-6 * carried);
 }
 
 TEST(TissueIntegrators, RestStateStaysAtRest) {
