@@ -2,13 +2,15 @@
 # Sets up a fresh Debian 12 machine, builds hvss and runs the test suite in four stages
 # (docs/RELIABILITY.md has each stage's measured time on a 2-core machine):
 #   release  the whole suite, Release build (preset default)
-#   asan     the whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (preset asan)
-#   tsan     the threaded tests under ThreadSanitizer (preset tsan: the test executables its build
-#            preset lists; the rest is single-threaded and gains nothing from TSan)
+#   asan     the suite under AddressSanitizer + UndefinedBehaviorSanitizer, clang-14 (preset asan),
+#            without the real-time labels (integration, multiseat, faults, hosts, security: a
+#            21-27x slower server cannot keep 250 Hz; docs/RELIABILITY.md, Sanitizers)
+#   tsan     the threaded tests under ThreadSanitizer, clang-14 (preset tsan: the test
+#            executables its build preset lists; the rest is single-threaded)
 #   fuzz     the libFuzzer targets (clang, preset fuzz), each for HVSS_FUZZ_SECONDS (60 s)
-# HVSS_TEST_STAGES selects stages. Default "release fuzz": the asan and tsan stages have not yet
-# run to completion on a 2-core machine (docs/RELIABILITY.md), so CI does not depend on them
-# until their time and findings are measured; run them with
+# HVSS_TEST_STAGES selects stages. Default "release fuzz": the asan stage has been measured only on
+# a loaded machine (~16 min of build CPU, one third-party finding) and tsan not at all, so CI does
+# not depend on them yet; run them with
 #   HVSS_TEST_STAGES="release asan tsan fuzz" ./deploy/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
