@@ -59,25 +59,15 @@ Eigen::Vector3d AffineForceField::evaluate(const Eigen::Vector3d& x) const noexc
   return f;
 }
 
-AffineForceField AffineForceField::blend(const AffineForceField& from, const AffineForceField& to,
-                                         double a) noexcept {
-  AffineForceField f;
-  f.f0 = (1 - a) * from.f0 + a * to.f0;
-  f.K = (1 - a) * from.K + a * to.K;
-  const Eigen::Vector3d n = (1 - a) * from.normal + a * to.normal;
-  const double len = n.norm();
-  // Opposite normals cancel half-way; the newer contact's normal is the better guess then.
-  f.normal = len > 1e-6 ? Eigen::Vector3d(n / len) : to.normal;
-  return f;
-}
-
 Eigen::Vector3d evaluate(const LocalContactModel& model, const Eigen::Vector3d& x) noexcept {
   return AffineForceField::from(model).evaluate(x);
 }
 
-ContactModelBlender::ContactModelBlender(int fade_ticks)
-    : fade_ticks_(fade_ticks), step_(fade_ticks) {
+ContactModelBlender::ContactModelBlender(int fade_ticks) : fade_ticks_(fade_ticks) {
   if (fade_ticks < 1) throw std::invalid_argument("ContactModelBlender: fade_ticks must be >= 1");
+  // Ages of the models after the base are distinct (one per tick) and below fade_ticks.
+  fields_.reserve(static_cast<std::size_t>(fade_ticks) + 1);
+  fields_.push_back({AffineForceField{}, fade_ticks_});  // no contact, settled
 }
 
 void ContactModelBlender::set_target(const LocalContactModel& model) noexcept {
@@ -85,24 +75,46 @@ void ContactModelBlender::set_target(const LocalContactModel& model) noexcept {
 }
 
 void ContactModelBlender::set_target(const AffineForceField& field) noexcept {
-  from_ = current_;  // the exact current blend: a restarted fade is continuous
-  to_ = field;
-  step_ = 0;
-  weight_ = 0;
+  // A second model in the same tick: the first one's weight r(0) - r(0) is zero for ever, so
+  // replacing it changes nothing now and keeps the capacity bound.
+  if (fields_.size() > 1 && fields_.back().age == 0) {
+    fields_.back().field = field;
+    return;
+  }
+  fields_.push_back({field, 0});  // weight r(0) = 0: the force does not change this tick
 }
 
 void ContactModelBlender::tick() noexcept {
-  if (step_ >= fade_ticks_) return;
-  ++step_;
-  weight_ = static_cast<double>(step_) / fade_ticks_;
-  // The last step lands exactly on the target (no rounding residue of the blend).
-  current_ = step_ == fade_ticks_ ? to_ : AffineForceField::blend(from_, to_, weight_);
+  for (Entry& e : fields_) e.age = std::min(e.age + 1, fade_ticks_);
+  // Everything before the newest fully faded-in model has weight zero: it becomes the base.
+  for (std::size_t i = fields_.size(); i-- > 1;) {
+    if (fields_[i].age >= fade_ticks_) {
+      fields_.erase(fields_.begin(), fields_.begin() + static_cast<std::ptrdiff_t>(i));
+      break;
+    }
+  }
+}
+
+Eigen::Vector3d ContactModelBlender::evaluate(const Eigen::Vector3d& x) const noexcept {
+  // w_i = r(age_i) - r(age_(i+1)) with r = 1 for the base and r = 0 after the newest: the
+  // weights telescope to one. Zero-weight entries are skipped (a released model costs nothing).
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < fields_.size(); ++i) {
+    const double upper = i == 0 ? 1.0 : ramp(fields_[i].age);
+    const double lower = i + 1 < fields_.size() ? ramp(fields_[i + 1].age) : 0.0;
+    const double w = upper - lower;
+    if (w > 0) f += w * fields_[i].field.evaluate(x);
+  }
+  return f;
+}
+
+double ContactModelBlender::weight() const noexcept {
+  return fields_.size() == 1 ? 1.0 : ramp(fields_.back().age);
 }
 
 void ContactModelBlender::reset() noexcept {
-  from_ = to_ = current_ = AffineForceField{};
-  step_ = fade_ticks_;
-  weight_ = 1.0;
+  fields_.clear();
+  fields_.push_back({AffineForceField{}, fade_ticks_});
 }
 
 }  // namespace hvss::render

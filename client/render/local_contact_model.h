@@ -13,13 +13,19 @@
 // For the usual K = -k n n^T with f_ref along n the force is along n, so it reaches 0 continuously
 // at the release point. A model whose normal is zero has no unilateral rule (a pure force field).
 //
-// Successive models are CROSS-FADED, not switched (ContactModelBlender): both are affine in x, so
-// the blend (1 - a) f_old(x) + a f_new(x) is again affine, f0 + K x, and a fade that restarts
-// because yet another model arrived starts from the exact current blend. The unilateral rule is
-// applied once, to the blend, with the blended normal. The weight a goes 0 -> 1 in fade_ticks
-// ticks, so a jump between models (f_ref, x_ref, K or n) becomes a ramp while the x-dependence
-// (the stiffness the user feels when moving) passes with no lag at all: a lag inside the stiff
-// position loop would make the wall unstable.
+// Successive models are CROSS-FADED, not switched (ContactModelBlender), and what is cross-faded
+// is each model's own unilateral, clamped force at the current position, not the models' affine
+// fields: F(x) = sum_i w_i f_i(x), each f_i released on its own normal. A model that arrives far
+// out of date (400 ms round trip, or a burst after jitter) and is evaluated far outside its range
+// then fades in as the zero it says (released), not as the large pulling force its linearisation
+// extrapolates there, which blended with the other models' fields would drag the blend past its
+// release for a tick or two (docs/LATENCY.md, "What changed", traces at 200 ms). Each model's
+// increment is ramped in linearly over fade_ticks ticks (a moving average of the model stream, a
+// box FIR of fade_ticks): w_i = r(age_i) - r(age_(i+1)), r(a) = min(1, a / fade_ticks), which is
+// continuous in time (a new model enters with weight r(0) = 0), sums to one, and reaches
+// exactly zero fade_ticks ticks after the model's successor arrived, so the blender keeps at most
+// fade_ticks + 1 models. The x-dependence (the stiffness the user feels when moving) passes with
+// no lag at all: a lag inside the stiff position loop would make the wall unstable.
 //
 // The value type is trivially copyable (std::array, not Eigen) because it crosses threads in a
 // concurrency::TripleBuffer.
@@ -27,6 +33,8 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cstddef>
+#include <vector>
 
 namespace hvss::render {
 
@@ -59,7 +67,7 @@ bool is_finite(const LocalContactModel& model) noexcept;
 LocalContactModel plane_model(const Eigen::Vector3d& point, const Eigen::Vector3d& normal,
                               double stiffness) noexcept;
 
-// f = f0 + K x with an optional unilateral normal: the form models are blended in.
+// f = f0 + K x with an optional unilateral normal: one model, ready to evaluate at any x.
 struct AffineForceField {
   Eigen::Vector3d f0 = Eigen::Vector3d::Zero();
   Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
@@ -68,41 +76,50 @@ struct AffineForceField {
   static AffineForceField from(const LocalContactModel& model) noexcept;  // invalid -> zero field
   // Force at x with the unilateral rule; 0 when released.
   Eigen::Vector3d evaluate(const Eigen::Vector3d& x) const noexcept;
-  // (1 - a) from + a to, the normal blended and renormalised (to's normal if they cancel).
-  static AffineForceField blend(const AffineForceField& from, const AffineForceField& to,
-                                double a) noexcept;
 };
 
 // f(x) of one model, unilateral rule included (0 for an invalid model).
 Eigen::Vector3d evaluate(const LocalContactModel& model, const Eigen::Vector3d& x) noexcept;
 
-// Cross-fades from the current force field to each newly set model over fade_ticks ticks.
-// Per tick: tick() then evaluate(x). noexcept, no allocation; a plain value type.
+// Cross-fades each newly set model in over fade_ticks ticks (see above). Per tick: tick() then
+// evaluate(x). noexcept and no allocation after construction (room for fade_ticks + 1 models is
+// reserved there); a value type.
 class ContactModelBlender {
  public:
-  static constexpr int kDefaultFadeTicks = 16;  // 16 ms at 1 kHz: several server steps
+  // 32 ms at 1 kHz (8 server steps at 250 Hz). The fade is also a low-pass on the model stream:
+  // the restart-from-the-current-blend fade of 16 ticks this replaced averaged over ~14 ms (an
+  // exponential); a box of 16 ticks averages less and let the 200 ms runs bounce, a box of 32
+  // does not (docs/LATENCY.md, "What changed").
+  static constexpr int kDefaultFadeTicks = 32;
 
   // Throws std::invalid_argument if fade_ticks < 1 (setup time). fade_ticks = 1 switches at once.
   explicit ContactModelBlender(int fade_ticks = kDefaultFadeTicks);
 
-  // A new model: fade from the current blend to it (an invalid model fades to no force).
+  // A new model fades in from this tick's force (an invalid model fades to no force).
   void set_target(const LocalContactModel& model) noexcept;
   void set_target(const AffineForceField& field) noexcept;
   // One servo tick of the fade.
   void tick() noexcept;
-  Eigen::Vector3d evaluate(const Eigen::Vector3d& x) const noexcept { return current_.evaluate(x); }
+  // sum_i w_i f_i(x), each f_i with its own unilateral rule.
+  Eigen::Vector3d evaluate(const Eigen::Vector3d& x) const noexcept;
   // Drop to no force at once (a fault).
   void reset() noexcept;
 
-  const AffineForceField& current() const noexcept { return current_; }
-  double weight() const noexcept { return weight_; }  // fade progress, 1 when settled
+  // Fade progress of the newest model, 1 when settled.
+  double weight() const noexcept;
   int fade_ticks() const noexcept { return fade_ticks_; }
+  // Models with a non-zero weight (1 .. fade_ticks + 1; the first is the settled base).
+  std::size_t models() const noexcept { return fields_.size(); }
 
  private:
+  struct Entry {
+    AffineForceField field;
+    int age = 0;  // ticks since it was set, saturated at fade_ticks
+  };
+  double ramp(int age) const noexcept { return static_cast<double>(age) / fade_ticks_; }
+
   int fade_ticks_;
-  AffineForceField from_, to_, current_;
-  int step_;
-  double weight_ = 1.0;
+  std::vector<Entry> fields_;  // oldest first; fields_[0] counts as fully faded in
 };
 
 }  // namespace hvss::render
