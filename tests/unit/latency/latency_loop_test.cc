@@ -19,11 +19,11 @@ namespace {
 // Loaded per test (a few tens of ms): no state shared between tests.
 class LatencyLoopTest : public testing::Test {
  protected:
-  LatencyRun run(Strategy s, double delay_ms) const {
+  LatencyRun run(Strategy s, double delay_ms, double jitter_ms = 0, double loss = 0) const {
     LatencyOptions o;
     o.start_s = 1.3;     // just above the tumour: contact begins at 1.5 s
     o.duration_s = 1.5;  // touch, press 5 mm, the first part of the stroke
-    return run_latency_case(scene_, meshes_, {s, delay_ms * 1e-3, 0, 0}, o);
+    return run_latency_case(scene_, meshes_, {s, delay_ms * 1e-3, jitter_ms * 1e-3, loss}, o);
   }
 
   v1::Scene scene_ = scene::load_scene(std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt");
@@ -49,13 +49,34 @@ TEST_F(LatencyLoopTest, GuardedLocalModelStaysPassiveAt200ms) {
   EXPECT_LT(r.peak_force_n, 2.0);
 }
 
-TEST_F(LatencyLoopTest, NaiveHoldGeneratesEnergyAt200ms) {
-  // Holding the last response force 400 ms round trip late renders a wall that pushes back
-  // harder on the way out than on the way in: the port generates energy.
-  const auto r = run(Strategy::naive, 200);
-  EXPECT_FALSE(r.stable);
-  EXPECT_NE(r.reason.find("energy"), std::string::npos) << r.reason;
-  EXPECT_LT(r.energy_j, -1e-4);
+// The sweep's worst case (docs/LATENCY.md): 400 ms round trip, 40 ms jitter (models arrive in
+// bursts and gaps, each far out of date), 5 % bursty loss both ways. Before the blender
+// cross-faded each model's clamped force, this stretch alone bounced (the PC cancelling the force
+// at its cap after a 0.4 N jump from a burst of stale models, and 1-tick dropouts when a stale
+// model's linearisation, far outside its range, dragged the blended field past its release).
+TEST_F(LatencyLoopTest, GuardedLocalModelIsStableAt200msWithJitterAndLoss) {
+  const auto r = run(Strategy::local_model_guard, 200, 40, 0.05);
+  EXPECT_TRUE(r.stable) << r.reason << " swings " << r.force_swings << " episodes "
+                        << r.contact_episodes;
+  EXPECT_LE(r.contact_episodes, 1);  // one touch, no bounce
+  EXPECT_GE(r.energy_j, -1e-6);
+  EXPECT_LT(r.peak_force_n, 2.0);
+  EXPECT_GT(r.peak_force_n, 0.1);
+}
+
+// The naive strategy's failure point (the sweep's, without jitter): passive at 50 ms, net energy
+// generation from 100 ms. The energy comes back on the withdrawal, so these two runs go on to the
+// end of the path.
+TEST_F(LatencyLoopTest, NaiveHoldIsPassiveAt50msAndGeneratesEnergyAt100ms) {
+  LatencyOptions o;
+  o.start_s = 1.3;
+  const auto ok = run_latency_case(scene_, meshes_, {Strategy::naive, 0.05, 0, 0}, o);
+  EXPECT_TRUE(ok.stable) << ok.reason;
+  EXPECT_GT(ok.energy_j, 0.0);
+  const auto bad = run_latency_case(scene_, meshes_, {Strategy::naive, 0.1, 0, 0}, o);
+  EXPECT_FALSE(bad.stable);
+  EXPECT_NE(bad.reason.find("energy"), std::string::npos) << bad.reason;
+  EXPECT_LT(bad.energy_j, -1e-4);
 }
 
 // The 0-ms regression of docs/LATENCY.md ("What was wrong"): on the 500 Hz penalty scene (tens of
@@ -77,6 +98,10 @@ TEST(LatencyRegression, ZeroDelayTouchOnThePenaltySceneDoesNotBounce) {
   o.common_force_follow_s = 0;
   o.limit_rendered_stiffness = false;
   o.stiffness_source = "method";
+  // The old fade was 16 ticks restarting from the current blend; the blender's 32-tick box of
+  // clamped forces now damps part of this bounce by itself (5 swings), so the control takes a
+  // shorter box, 8 ticks, to keep showing what the judge sees in the old configuration.
+  o.model_fade_ticks = 8;
   const auto old = run_latency_case(scene, meshes, c, o);
   EXPECT_GE(old.force_swings, 8);  // the negative control: the judge sees the bouncing
 }
