@@ -221,10 +221,12 @@ TEST(ServoLoop, JumpBetweenLocalModelsIsCrossFaded) {
   auto deeper = floor_feedback(2);
   deeper.model = plane_model({0, kFloorY + 0.002, 0}, {0, 1, 0}, kWallStiffness);  // +3 N at x
   loop.feedback_input().publish(deeper);
+  // The blender's box FIR ramps the step in linearly over its fade (local_contact_model.h).
+  constexpr int kFade = hvss::render::ContactModelBlender::kDefaultFadeTicks;
   double previous = 3.0;
-  for (int k = 0; k < 16; ++k) {
+  for (int k = 0; k < kFade; ++k) {
     const double f = loop.tick((50 + k) * kTickNs).device[1];
-    EXPECT_LE(std::abs(f - previous), 3.0 / 16 + 1e-9) << k;
+    EXPECT_LE(std::abs(f - previous), 3.0 / kFade + 1e-9) << k;
     previous = f;
   }
   EXPECT_NEAR(previous, 6.0, 1e-9);
