@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates the scene meshes scenes/meshes/{kidney,tumour,tool}.msh (and the Hertz blocks
-# hertz_block{,_test}.msh) from scenes/meshes/src/*.geo
+# hertz_block{,_test}.msh and the resampled kidneys and tumours) from scenes/meshes/src/*.geo
 # with gmsh (Debian's 4.8.4; used offline only, the programs read the .msh files). Every mesh is
 # generated twice and compared (one thread and a fixed seed make the output byte-identical), any gmsh
 # warning or error is a failure, and the point / tetrahedron counts must be within +-10 % of the
@@ -157,15 +157,31 @@ if [[ "$fail" != "0" ]]; then
   echo "error: meshes not written" >&2
   exit 1
 fi
-# The Hertz validation block (issue #6): one source, two sizings (bench and test); no paper
-# counts to meet, the other checks as above.
-# output name, source, gmsh -setnumber arguments
-hertz=(
-  "hertz_block hertz_block"
-  "hertz_block_test hertz_block -setnumber h0 0.25 -setnumber r1 8"
+# The other meshes come from the same sources with other sizes (gmsh -setnumber); no paper counts
+# to meet, the other checks as above, and a target tetrahedron count (+-10 %) where one is given.
+#   The Hertz validation block (issue #6): one source, two sizings (bench and test).
+#   The resampled kidney scene (issue #6, speed against accuracy and scaling): kidney.geo and
+#   tumour.geo with every size scaled by size_factor (the same surface grading, finer or coarser),
+#   at about 1/4, 1/2, 2 and 4 x the paper's tetrahedra (kidney 6538, tumour 583), plus kidneys of
+#   ~500 and ~50 000 tetrahedra for the scaling runs. The factors were found by trying (the count
+#   goes as ~size^-2.4 on these surface-graded meshes); 1 x is kidney.msh / tumour.msh.
+# output name, source, target tetrahedra ("-": none), gmsh -setnumber arguments
+others=(
+  "hertz_block hertz_block -"
+  "hertz_block_test hertz_block - -setnumber h0 0.25 -setnumber r1 8"
+  "kidney_500 kidney 500 -setnumber size_factor 3.1"
+  "kidney_0.25x kidney 1635 -setnumber size_factor 1.77"
+  "kidney_0.5x kidney 3269 -setnumber size_factor 1.325"
+  "kidney_2x kidney 13076 -setnumber size_factor 0.75"
+  "kidney_4x kidney 26152 -setnumber size_factor 0.558"
+  "kidney_50k kidney 50000 -setnumber size_factor 0.426"
+  "tumour_0.25x tumour 146 -setnumber size_factor 1.58"
+  "tumour_0.5x tumour 292 -setnumber size_factor 1.325"
+  "tumour_2x tumour 1166 -setnumber size_factor 0.78"
+  "tumour_4x tumour 2332 -setnumber size_factor 0.594"
 )
-for entry in "${hertz[@]}"; do
-  read -r name source args <<< "$entry"
+for entry in "${others[@]}"; do
+  read -r name source target args <<< "$entry"
   for run in 1 2; do
     # shellcheck disable=SC2086  # args is a list of gmsh options
     if ! gmsh "$src/$source.geo" $args -3 -nt 1 -format msh41 -o "$tmp/$name.$run.msh" \
@@ -184,11 +200,22 @@ for entry in "${hertz[@]}"; do
     echo "error: $name.msh differs between two identical runs (not reproducible)" >&2
     exit 1
   fi
-  stats="$(awk "$STATS_AWK" "$tmp/$name.1.msh")"
+  hilum=""
+  if [[ "$source" == "kidney" ]]; then hilum="0,-38,0,20"; fi
+  stats="$(awk -v hilum="$hilum" "$STATS_AWK" "$tmp/$name.1.msh")"
+  quality="$(grep -E 'worst = .* average = ' "$tmp/$name.1.log" | tail -n 1 \
+             | sed -E 's/.*worst = ([0-9.e-]+) \/ average = ([0-9.e-]+).*/\1 \2/')"
   echo "== $name.msh ($source.geo $args)"
   echo "$stats" | sed 's/^/   /'
+  echo "   gmsh quality (gamma) worst / average: ${quality/ / \/ }"
+  tets="$(awk '/^points/ { print $4 }' <<< "$stats")"
   bad="$(awk '/^points/ { print $10 + $12 + $8 }' <<< "$stats")"
   mindih="$(awk '/^dihedral/ { print $2 }' <<< "$stats")"
+  if [[ "$target" != "-" ]] &&
+     ! awk -v g="$tets" -v w="$target" 'BEGIN { exit !(g >= 0.9 * w && g <= 1.1 * w) }'; then
+    echo "error: $name has $tets tetrahedra, not within 10 % of its target $target" >&2
+    fail=1
+  fi
   if [[ "$bad" != "0" ]]; then
     echo "error: $name has unused points, inverted tetrahedra or unexpected element types" >&2
     fail=1
@@ -203,8 +230,8 @@ if [[ "$fail" != "0" ]]; then
   exit 1
 fi
 
-for entry in "${meshes[@]}" "${hertz[@]}"; do
+for entry in "${meshes[@]}" "${others[@]}"; do
   read -r name _ <<< "$entry"
   mv "$tmp/$name.1.msh" "$out/$name.msh"
 done
-echo "wrote $out/{kidney,tumour,tool,hertz_block,hertz_block_test}.msh"
+echo "wrote $(printf '%s\n' "${meshes[@]}" "${others[@]}" | awk '{ printf "%s%s.msh", (NR > 1 ? ", " : ""), $1 }') in $out"

@@ -3,9 +3,15 @@
 //   latency  issue #5: the closed loop under one-way delay x jitter x loss, three client strategies
 //   hertz    issue #6: sphere pressed into a block, force-depth per tissue model against Hertz
 //   stability issue #6: where each method fails (stiffness x time step x tool speed), Table I
+//   reference issue #6: the kidney scene's converged reference (finest mesh, smallest dt)
+//   pareto   issue #6: speed against accuracy over methods x tier x mesh x backtracking x rate
+//   scaling  issue #6: step time against mesh size, tissue and collision apart
 
 #include "bench/hvss_bench/hertz.h"
 #include "bench/hvss_bench/latency_sweep.h"
+#include "bench/hvss_bench/pareto.h"
+#include "bench/hvss_bench/reference.h"
+#include "bench/hvss_bench/scaling.h"
 #include "bench/hvss_bench/stability.h"
 #include "bench/hvss_bench/table3.h"
 #include "common/cli/command_line.h"
@@ -178,8 +184,15 @@ int main(int argc, char** argv) {
   stability->add_option("--csv", stability_csv, "Also write the runs as CSV to this file");
   stability->fallthrough();
 
+  const hvss::bench::Subcommand experiments[] = {hvss::bench::add_reference_command(app),
+                                                 hvss::bench::add_pareto_command(app),
+                                                 hvss::bench::add_scaling_command(app)};
+
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   try {
+    for (const auto& e : experiments) {
+      if (*e.app) e.run();
+    }
     if (*table3) {
       const auto scene = hvss::scene::load_scene(scene_file);
       t3.deformation = hvss::scene::deformation_methods().at(deformation);

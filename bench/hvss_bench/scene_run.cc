@@ -1,10 +1,14 @@
 #include "bench/hvss_bench/scene_run.h"
 
+#include "common/stats/thread_cpu_time.h"
 #include "server/loop/offline_run.h"
 #include "server/loop/press_path.h"
 #include "server/loop/trajectory.h"
 #include "server/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
+
+#include <chrono>
+#include <cmath>
 
 namespace hvss::bench {
 
@@ -22,6 +26,26 @@ SceneRun run_press_tumour(v1::Scene scene, v1::DeformationMethod deformation,
   run.cpu_ms = summary.cpu_ms;
   run.step_us_median = summary.step_us_median;
   run.step_us_p99 = summary.step_us_p99;
+  return run;
+}
+
+TimedRun run_timed(loop::Simulation& sim, const loop::Trajectory& path, double end_s) {
+  TimedRun run;
+  run.period = sim.period();
+  const double end = end_s > 0 ? std::min(end_s, path.duration()) : path.duration();
+  const auto steps = static_cast<std::size_t>(std::ceil(end / sim.period() - 1e-9));
+  run.steps.reserve(steps);
+  run.wall_us.reserve(steps);
+  run.cpu_us.reserve(steps);
+  for (std::size_t i = 0; i < steps; ++i) {
+    const Eigen::Vector3d target = path.position(static_cast<double>(i + 1) * sim.period());
+    const double cpu0 = stats::thread_cpu_seconds();
+    const auto t0 = std::chrono::steady_clock::now();
+    run.steps.push_back(sim.step(target));
+    const auto t1 = std::chrono::steady_clock::now();
+    run.cpu_us.push_back(1e6 * (stats::thread_cpu_seconds() - cpu0));
+    run.wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
   return run;
 }
 

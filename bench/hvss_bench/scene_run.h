@@ -4,6 +4,7 @@
 
 #include "hvss/v1/scene.pb.h"
 #include "server/loop/simulation.h"
+#include "server/loop/trajectory.h"
 
 #include <string>
 #include <vector>
@@ -21,5 +22,18 @@ struct SceneRun {
 // Runs `scene` (already loaded) with the named methods along the built-in press_tumour path.
 SceneRun run_press_tumour(v1::Scene scene, v1::DeformationMethod deformation,
                           v1::ForceMethod force);
+
+// Every step of a run with its own wall and thread-CPU time (µs), for the experiments that chart
+// cost (pareto, scaling): the per-step CPU time is immune to the time the thread waits for a core
+// on a shared machine, the wall time is not.
+struct TimedRun {
+  std::vector<loop::StepResult> steps;
+  std::vector<double> wall_us, cpu_us;
+  double period = 0;  // server period (s)
+};
+
+// Steps `sim` along `path` (the tool where the path is at the end of each step) until `end_s`
+// of simulated time (0: the path's end).
+TimedRun run_timed(loop::Simulation& sim, const loop::Trajectory& path, double end_s = 0);
 
 }  // namespace hvss::bench

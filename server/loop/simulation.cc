@@ -6,10 +6,22 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
 namespace hvss::loop {
+namespace {
+
+// Microseconds since `since`, and `since` moved to now: consecutive stage times of one step.
+double lap_us(std::chrono::steady_clock::time_point& since) {
+  const auto now = std::chrono::steady_clock::now();
+  const double us = std::chrono::duration<double, std::micro>(now - since).count();
+  since = now;
+  return us;
+}
+
+}  // namespace
 
 Simulation::Simulation(const v1::Scene& scene, scene::TissueScene tissue, int tools)
     : methods_(scene.methods()),
@@ -48,6 +60,8 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
     throw std::invalid_argument("Simulation::step: one target and one result per tool");
   }
   const double radius = tissue_.tool.radius;
+  StageTimes times;
+  auto lap = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < tools_.size(); ++i) {
     Tool& tool = tools_[i];
     out[i] = StepResult{};
@@ -75,20 +89,26 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
     out[i].contact = tool.frame.in_contact();
   }
 
+  times.collision_us = lap_us(lap);
+
   // Deformation step (Sec. II-B) of every tool, their loads summed, then the tissue advances by
   // whole sub-steps.
   for (Tool& tool : tools_) {
     if (tool.present) tool.deformation->apply(tool.frame, tissue_.model, loads_);
   }
   loads_.commit(tissue_.model);
+  times.deformation_us = lap_us(lap);
   int cg_iterations = 0;
   const StepHealth health = advance_tissue(cg_iterations);
+  times.tissue_us = lap_us(lap);
   for (Tool& tool : tools_) {
     if (tool.present) tool.deformation->after_tissue_step(tool.frame, tissue_.model);
   }
+  times.deformation_us += lap_us(lap);
   for (int s = 0; s < static_cast<int>(tissue_.surfaces.size()); ++s) {
     tissue_.world.update(s, tissue_.model.positions());
   }
+  times.collision_us += lap_us(lap);
 
   ++steps_;
   const bool tissue_finite = tissue_.model.finite();
@@ -105,6 +125,7 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
     for (const auto& c : tissue_.world.sphere_contacts(r.tool, radius)) {
       r.penetration = std::max(r.penetration, c.depth);
     }
+    times.collision_us += lap_us(lap);
     // Force-feedback step (Sec. II-C). A non-finite force never leaves the server.
     r.force = tool.force->tool_force(tool.frame, tissue_.model);
     r.finite = tissue_finite && r.force.allFinite();
@@ -116,7 +137,9 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
     r.tool_stiffness = tool.force->tool_stiffness();
     if (r.tool_stiffness && !r.tool_stiffness->allFinite()) r.tool_stiffness.reset();
     tool.previous = r.tool;
+    times.force_us += lap_us(lap);
   }
+  for (StepResult& r : out) r.stage_us = times;
 }
 
 void Simulation::run_substeps(int count, double dt, int& cg_iterations) {

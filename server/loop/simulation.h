@@ -20,6 +20,16 @@
 
 namespace hvss::loop {
 
+// Wall time of the stages of one server step (µs), shared by every tool of the step: what the
+// scaling experiment splits (hvss-bench scaling). collision = preprocessing (FCL + Algorithm I)
+// + the BVH refit + the penetration query; tissue = the sub-steps, with the guard's retries.
+struct StageTimes {
+  double collision_us = 0;
+  double deformation_us = 0;
+  double tissue_us = 0;
+  double force_us = 0;
+};
+
 struct StepResult {
   double time = 0;                // simulated time at the end of the step (s)
   Eigen::Vector3d tool{0, 0, 0};  // tool centre used this step (m)
@@ -37,6 +47,7 @@ struct StepResult {
   // for every tool of the step.
   StepHealth health = StepHealth::kOk;
   bool force_limited = false;  // the force was above StabilityLimits::max_tool_force and scaled
+  StageTimes stage_us;
 };
 
 // One tool's target for a step. An absent tool (a seat no client drives) is out of the scene:

@@ -19,9 +19,12 @@ Mesh.RandomSeed = 1;
 a = 55; b = 30; c = 15;        // ellipsoid semi-axes (mm)
 hilum_r = 20; hilum_y = -38;   // sphere cutting the hilum, centre (0, hilum_y, 0)
 fillet_r = 5;                  // rounds the rim of the hilum cut
-size_surface = 3.3;            // element size on the surface (mm)
-size_inside = 6;               // element size deeper than grade_depth (mm)
-grade_depth = 4;               // depth over which the size grows (mm)
+// size_factor scales all three sizes (the same grading, finer or coarser): generate_meshes.sh
+// makes the resampled kidneys of issue #6 with `gmsh -setnumber size_factor F`; 1 is kidney.msh.
+DefineConstant[ size_factor = 1 ];
+size_surface = 3.3 * size_factor;  // element size on the surface (mm)
+size_inside = 6 * size_factor;     // element size deeper than grade_depth (mm)
+grade_depth = 4 * size_factor;     // depth over which the size grows (mm)
 
 Sphere(1) = {0, 0, 0, 1};
 Dilate {{0, 0, 0}, {a, b, c}} { Volume{1}; }

@@ -13,7 +13,10 @@ General.NumThreads = 1;
 Mesh.RandomSeed = 1;
 
 cx = 25; cy = 5; cz = 13.12; r = 9;
-size_surface = 2.7; size_centre = 5.4;
+// size_factor scales both sizes: the resampled tumours that go with the resampled kidneys
+// (issue #6, generate_meshes.sh: `gmsh -setnumber size_factor F`); 1 is tumour.msh.
+DefineConstant[ size_factor = 1 ];
+size_surface = 2.7 * size_factor; size_centre = 5.4 * size_factor;
 
 Sphere(1) = {cx, cy, cz, r};
 Field[1] = MathEval;

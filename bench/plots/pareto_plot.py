@@ -1,0 +1,119 @@
+#!/usr/bin/python3
+"""Pareto chart of `hvss-bench pareto --json` (issue #6) for docs/RESULTS.md.
+
+Three panels against the same cost axis (thread CPU seconds per simulated second: the share of
+one core a configuration needs to keep real time, comparable across server rates): force error
+against the converged reference (relative RMS), penetration (max, mm) and the Eq. 2 variance of
+the force at the 1 kHz device rate (sum over axes, N^2). Colour = method pair, marker = tissue
+tier, marker size = mesh resolution; each panel's Pareto front (lower-left non-dominated points)
+is drawn as a step line and the paper's configuration (contact surface + insert spring, mass
+points, 1x mesh, 10 bisection steps, 250 Hz) is ringed. The vertical line at 1 marks real time on
+one core.
+
+Uses Debian's python3-matplotlib (deploy/setup.sh). Usage:
+  build/bin/hvss-bench pareto --json --csv docs/pareto.csv > docs/pareto.json
+  bench/plots/pareto_plot.py docs/pareto.json [--out docs/pareto.png]
+"""
+
+import argparse
+import json
+import math
+import pathlib
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, no display
+import matplotlib.pyplot as plt  # noqa: E402
+
+PAIRS = {
+    ("penalty", "penalty"): "tab:red",
+    ("penalty", "deformable_model"): "salmon",
+    ("penalty", "insert_spring"): "darkred",
+    ("contact_surface", "penalty"): "lightsteelblue",
+    ("contact_surface", "deformable_model"): "tab:blue",
+    ("contact_surface", "insert_spring"): "navy",
+    ("insert_spring", "penalty"): "palegreen",
+    ("insert_spring", "deformable_model"): "tab:olive",
+    ("insert_spring", "insert_spring"): "tab:green",
+}
+MARKERS = {"mass_point": "o", "fem": "^"}
+SIZES = {"0.25x": 14, "0.5x": 26, "1x": 44, "2x": 70, "4x": 105}
+
+
+def front(points):
+    """Indices of the non-dominated points (both coordinates minimised), by cost."""
+    ok = sorted((p for p in points if all(math.isfinite(v) for v in p[:2])),
+                key=lambda p: (p[0], p[1]))
+    out, best = [], math.inf
+    for p in ok:
+        if p[1] < best:
+            out.append(p)
+            best = p[1]
+    return out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("json", help="output of hvss-bench pareto --json")
+    parser.add_argument("--out", default=None, help="PNG to write (default: beside the JSON)")
+    args = parser.parse_args()
+    path = pathlib.Path(args.json)
+    runs = json.loads(path.read_text())["runs"]
+    out = pathlib.Path(args.out) if args.out else path.with_suffix(".png")
+
+    metrics = [
+        ("force error vs reference (relative RMS)", lambda r: r["force_relative_error"]),
+        ("penetration, max (mm)", lambda r: max(1e3 * r["penetration_max_m"], 1e-4)),
+        ("Eq. 2 variance, 1 kHz, sum of axes (N$^2$)", lambda r: max(sum(r["variance_n2"]), 1e-12)),
+    ]
+    fig, axes = plt.subplots(1, 3, figsize=(17, 5.6))
+    for ax, (ylabel, metric) in zip(axes, metrics):
+        pts = []
+        for r in runs:
+            x, y = r["cpu_per_sim_s"], metric(r)
+            pts.append((x, y, r))
+            colour = PAIRS.get((r["deformation"], r["force"]), "grey")
+            ax.scatter([x], [y], s=SIZES.get(r["resolution"], 30),
+                       marker=MARKERS.get(r["model"], "x"), color=colour, alpha=0.8,
+                       edgecolors="black" if r["server_rate_hz"] > 250 else "none",
+                       linewidths=0.6)
+            if r["paper"]:
+                ax.scatter([x], [y], s=320, facecolors="none", edgecolors="black",
+                           linewidths=1.6, zorder=5)
+                ax.annotate("paper", (x, y), textcoords="offset points", xytext=(8, 8))
+        f = front(pts)
+        if f:
+            xs, ys = [p[0] for p in f], [p[1] for p in f]
+            ax.step(xs, ys, where="post", color="black", linewidth=1, zorder=4,
+                    label="Pareto front")
+        ax.axvline(1.0, color="grey", linestyle=":", linewidth=1)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("thread CPU s per simulated s (1 = real time on one core)")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, which="both", alpha=0.3)
+    # One legend for everything: pairs (colour), tiers (marker), resolutions (size).
+    handles = []
+    present = {(r["deformation"], r["force"]) for r in runs}
+    for (d, f), colour in PAIRS.items():
+        if (d, f) in present:
+            handles.append(plt.Line2D([], [], marker="s", linestyle="none", color=colour,
+                                      label=f"{d} + {f}"))
+    for m, marker in MARKERS.items():
+        handles.append(plt.Line2D([], [], marker=marker, linestyle="none", color="grey",
+                                  label={"mass_point": "mass points", "fem": "corot. FEM"}[m]))
+    for res, size in SIZES.items():
+        handles.append(plt.Line2D([], [], marker="o", linestyle="none", color="lightgrey",
+                                  markersize=math.sqrt(size), label=f"mesh {res}"))
+    handles.append(plt.Line2D([], [], marker="o", linestyle="none", color="white",
+                              markeredgecolor="black", label="server rate > 250 Hz"))
+    handles.append(plt.Line2D([], [], color="black", label="Pareto front"))
+    fig.legend(handles=handles, loc="lower center", ncol=7, fontsize=8, frameon=False)
+    fig.suptitle("hvss-bench pareto: kidney scene, press_tumour path (docs/RESULTS.md)")
+    fig.tight_layout(rect=(0, 0.1, 1, 0.96))
+    fig.savefig(out, dpi=110)
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
