@@ -87,7 +87,7 @@ std::map<std::string, double> read_hertz_errors(const std::string& file) {
   return out;
 }
 
-ParetoRun run_pareto_case(const v1::Scene& base, const ParetoCase& c, const Series& reference,
+ParetoRun run_pareto_case(const v1::Scene& base, const ParetoCase& c,
                           const std::map<std::string, double>& hertz_errors) {
   SceneVariant v;
   v.resolution = c.resolution;
@@ -117,20 +117,23 @@ ParetoRun run_pareto_case(const v1::Scene& base, const ParetoCase& c, const Seri
   double cpu = 0;
   for (double us : run.cpu_us) cpu += us;
   out.cpu_per_sim_s = 1e-6 * cpu / sim.time();
-  Series series;
-  series.reserve(run.steps.size());
+  out.series.reserve(run.steps.size());
   for (const auto& r : run.steps) {
-    series.push_back({r.time, r.force, r.penetration});
+    out.series.push_back({r.time, r.force, r.penetration});
     out.peak_force_n = std::max(out.peak_force_n, r.force.norm());
     out.cg_iterations += r.cg_iterations;
     if (r.health != loop::StepHealth::kOk) ++out.guarded_steps;
     if (!r.finite) ++out.non_finite_steps;
   }
-  out.error = compare(series, reference);
   out.variance = device_rate_variance(run.steps);
   const auto h = hertz_errors.find(c.model);
   out.hertz_error = h == hertz_errors.end() ? NAN : h->second;
   return out;
+}
+
+void measure_against(std::vector<ParetoRun>& runs, const Series& reference) {
+  for (auto& r : runs) r.error = compare(r.series, reference);
+  mark_front(runs);
 }
 
 void mark_front(std::vector<ParetoRun>& runs) {
@@ -141,17 +144,13 @@ void mark_front(std::vector<ParetoRun>& runs) {
 }
 
 std::vector<ParetoRun> run_pareto(const v1::Scene& scene, const std::vector<ParetoCase>& cases,
-                                  const Series& reference,
                                   const std::map<std::string, double>& hertz_errors, int jobs) {
-  auto runs = run_parallel<ParetoRun>(cases, jobs, [&](const ParetoCase& c, std::size_t i) {
-    auto r = run_pareto_case(scene, c, reference, hertz_errors);
-    spdlog::info("pareto {}/{}: {}: cpu {:.3f} s/s, force error {:.3g}, penetration {:.3f} mm",
-                 i + 1, cases.size(), label(c), r.cpu_per_sim_s, r.error.force_relative,
-                 1e3 * r.error.penetration_max_m);
+  return run_parallel<ParetoRun>(cases, jobs, [&](const ParetoCase& c, std::size_t i) {
+    auto r = run_pareto_case(scene, c, hertz_errors);
+    spdlog::info("pareto {}/{}: {}: cpu {:.3f} s/s, step median {:.0f} us, peak {:.3f} N", i + 1,
+                 cases.size(), label(c), r.cpu_per_sim_s, r.step_us_median, r.peak_force_n);
     return r;
   });
-  mark_front(runs);
-  return runs;
 }
 
 nlohmann::json to_json(const std::vector<ParetoRun>& runs) {
@@ -246,8 +245,8 @@ Subcommand add_pareto_command(CLI::App& parent) {
       "Speed against accuracy: every combination of the axes below on press_tumour, step time "
       "against force error / penetration (converged reference), Eq. 2 variance, Hertz error");
   app->add_option("--scene", o->scene, "Scene file")->capture_default_str();
-  app->add_option("--reference", o->reference, "Reference series (hvss-bench reference --csv)")
-      ->check(CLI::ExistingFile)
+  app->add_option("--reference", o->reference,
+                  "Reference series (hvss-bench reference --csv), read after the runs")
       ->capture_default_str();
   app->add_option("--hertz-json", o->hertz, "hvss-bench hertz --json output (Hertz error per tier)")
       ->check(CLI::ExistingFile)
@@ -281,9 +280,9 @@ Subcommand add_pareto_command(CLI::App& parent) {
   app->fallthrough();
   return {app, [o] {
             const auto scene = scene::load_scene(o->scene);
-            const auto reference = read_series_csv(o->reference);
             const auto hertz = read_hertz_errors(o->hertz);
-            const auto runs = run_pareto(scene, pareto_cases(o->spec), reference, hertz, o->jobs);
+            auto runs = run_pareto(scene, pareto_cases(o->spec), hertz, o->jobs);
+            measure_against(runs, read_series_csv(o->reference));
             if (!o->csv.empty()) write_pareto_csv(o->csv, runs);
             std::cout << (o->json ? to_json(runs).dump() + "\n" : format_pareto(runs));
           }};

@@ -63,18 +63,22 @@ struct ParetoRun {
   long cg_iterations = 0;
   long guarded_steps = 0, non_finite_steps = 0;
   bool on_front = false;
+  Series series;  // the run's force and penetration per step
 };
 
 // The Hertz error per tier name from `hvss-bench hertz --json` output (models.*.rel_error).
 // Throws std::runtime_error naming the file when it cannot be read or parsed.
 std::map<std::string, double> read_hertz_errors(const std::string& file);
 
-ParetoRun run_pareto_case(const v1::Scene& scene, const ParetoCase& c, const Series& reference,
+// One run; its force and penetration series is kept in `series` for measure_against().
+ParetoRun run_pareto_case(const v1::Scene& scene, const ParetoCase& c,
                           const std::map<std::string, double>& hertz_errors);
-// Runs every case on `jobs` threads and marks the front.
+// Runs every case on `jobs` threads.
 std::vector<ParetoRun> run_pareto(const v1::Scene& scene, const std::vector<ParetoCase>& cases,
-                                  const Series& reference,
                                   const std::map<std::string, double>& hertz_errors, int jobs);
+// Fills every run's error against the reference and marks the front. The command reads the
+// reference only after the runs, so a sweep may start while `hvss-bench reference` still runs.
+void measure_against(std::vector<ParetoRun>& runs, const Series& reference);
 void mark_front(std::vector<ParetoRun>& runs);
 
 nlohmann::json to_json(const std::vector<ParetoRun>& runs);

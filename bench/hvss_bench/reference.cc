@@ -104,6 +104,7 @@ LevelRun run_level(const v1::Scene& base, const ReferenceSpec& spec, const Refer
   v.force = spec.force;
   v.server_rate_hz = 1.0 / level.dt_s;
   v.tissue_dt_s = level.dt_s;
+  v.penalty_stiffness_scale = spec.penalty_stiffness_scale;
   const v1::Scene scene = apply_variant(base, v);
   const auto meshes = scene::load_scene_meshes(scene);
   LevelRun out;
@@ -256,6 +257,8 @@ Subcommand add_reference_command(CLI::App& parent) {
     std::string scene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";
     ReferenceSpec spec;
     std::string model = "fem";
+    std::string deformation = "penalty";
+    std::string force = "penalty";
     int jobs = 1;
     bool json = false;
     std::string csv;
@@ -275,6 +278,16 @@ Subcommand add_reference_command(CLI::App& parent) {
   app->add_option("--model", o->model, "Tissue tier of the reference")
       ->check(CLI::IsMember({"fem", "mass_point"}))
       ->capture_default_str();
+  app->add_option("--deformation", o->deformation, "Deformation method of the reference")
+      ->check(CLI::IsMember(scene::deformation_methods()))
+      ->capture_default_str();
+  app->add_option("--force", o->force, "Force method of the reference")
+      ->check(CLI::IsMember(scene::force_methods()))
+      ->capture_default_str();
+  app->add_option("--penalty-scale", o->spec.penalty_stiffness_scale,
+                  "Multiplies the scene's penalty stiffness")
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
   app->add_option("--jobs", o->jobs, "Levels in parallel (threads)")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
@@ -286,6 +299,8 @@ Subcommand add_reference_command(CLI::App& parent) {
   app->fallthrough();
   return {app, [o] {
             o->spec.model = scene::tissue_models().at(o->model);
+            o->spec.deformation = scene::deformation_methods().at(o->deformation);
+            o->spec.force = scene::force_methods().at(o->force);
             const auto scene = scene::load_scene(o->scene);
             const auto levels = run_convergence(scene, o->spec, o->jobs);
             const auto study = convergence_json(levels);
@@ -296,9 +311,10 @@ Subcommand add_reference_command(CLI::App& parent) {
               std::ostringstream comment;
               comment << "Converged reference of " << o->scene.substr(o->scene.rfind('/') + 1)
                       << " on press_tumour (hvss-bench reference, bench/hvss_bench/reference.h):\n"
-                      << o->model << " tier, contact_surface + deformable_model, resolution "
-                      << ref.level.resolution << " (" << ref.nodes << " nodes, " << ref.tetrahedra
-                      << " tetrahedra), dt = server period = " << ref.level.dt_s
+                      << o->model << " tier, " << o->deformation << " + " << o->force
+                      << " (penalty stiffness x" << o->spec.penalty_stiffness_scale
+                      << "), resolution " << ref.level.resolution << " (" << ref.nodes << " nodes, "
+                      << ref.tetrahedra << " tetrahedra), dt = server period = " << ref.level.dt_s
                       << " s; one sample in " << every << ".";
               write_series_csv(o->csv, ref.series, comment.str(), every);
             }

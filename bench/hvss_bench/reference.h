@@ -3,12 +3,15 @@
 // resampled mesh with the smallest time step, against which the coarser configurations' tool force
 // and penetration are measured (hvss-bench pareto).
 //
-// What "the right force" is: the tissue's reaction on the tool. The reference therefore runs the
-// corotational FEM tier (it converges to the continuum: docs/RESULTS.md, Hertz), contact-surface
-// deformation (no penetration: the tool is a rigid sphere) and the deformable-model force (the
-// internal forces of the contact nodes, i.e. what the tissue pushes back; it equals the support
-// load within 1 %: methods_combinations_test). Levels of a study run at server rate = 1 / dt, one
-// tissue step per server step, so the tool's path is sampled as finely as the tissue is stepped.
+// What "the right force" is: the tissue's reaction on a rigid sphere pressed into it. The reference
+// runs the corotational FEM tier (it converges to the continuum: docs/RESULTS.md, Hertz) with
+// penalty deformation + penalty force at 4 x the scene's per-point stiffness: the configuration
+// `hvss-bench hertz` validates against Hertz (there the contact is effectively hard), and the
+// smoothest force of Table III. Contact surface + deformable-model force (no penetration by
+// construction) was tried first and does not converge: its force is dominated by the hold's
+// engage/release jumps, which change with every mesh and step (docs/RESULTS.md). Levels of a
+// study run at server rate = 1 / dt, one tissue step per server step, so the tool's path is
+// sampled as finely as the tissue is stepped.
 //
 // Convergence is shown the usual way: every level's error against the finest, and the error of
 // the second-finest level much smaller than that of the coarse ones.
@@ -52,8 +55,9 @@ struct ReferenceLevel {
 
 struct ReferenceSpec {
   v1::TissueModel model = v1::COROTATIONAL_FEM;
-  v1::DeformationMethod deformation = v1::DEFORMATION_CONTACT_SURFACE;
-  v1::ForceMethod force = v1::FORCE_DEFORMABLE_MODEL;
+  v1::DeformationMethod deformation = v1::DEFORMATION_PENALTY;
+  v1::ForceMethod force = v1::FORCE_PENALTY;
+  double penalty_stiffness_scale = 4;  // inside the penalty's stable envelope (RESULTS.md)
   std::vector<std::string> resolutions{"0.25x", "0.5x", "1x", "2x", "4x"};  // coarse to fine
   std::vector<double> dts{0.004, 0.002, 0.001, 0.0005};                     // coarse to fine
 };

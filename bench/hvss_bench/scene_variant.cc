@@ -35,6 +35,8 @@ v1::Scene apply_variant(const v1::Scene& base, const SceneVariant& v) {
   }
   if (v.deformation) scene.mutable_methods()->set_deformation(*v.deformation);
   if (v.force) scene.mutable_methods()->set_force(*v.force);
+  auto& m = *scene.mutable_methods();
+  m.set_penalty_stiffness_n_per_m(m.penalty_stiffness_n_per_m() * v.penalty_stiffness_scale);
   auto& timing = *scene.mutable_timing();
   if (v.server_rate_hz > 0) timing.set_server_rate_hz(v.server_rate_hz);
   timing.set_tissue_dt_s(v.tissue_dt_s > 0

@@ -23,7 +23,8 @@ struct SceneVariant {
   double server_rate_hz = 0;  // 0: the scene's
   // 0: the scene's tissue step, or the server period if that is shorter (one sub-step per step).
   double tissue_dt_s = 0;
-  int backtracking_steps = 0;  // Algorithm I's bisection steps; 0: the scene's
+  int backtracking_steps = 0;          // Algorithm I's bisection steps; 0: the scene's
+  double penalty_stiffness_scale = 1;  // multiplies methods.penalty_stiffness_n_per_m
 };
 
 // The resolutions with meshes in scenes/meshes (about 1/4 .. 4 x the paper's tetrahedra).

@@ -10,9 +10,11 @@ is drawn as a step line and the paper's configuration (contact surface + insert 
 points, 1x mesh, 10 bisection steps, 250 Hz) is ringed. The vertical line at 1 marks real time on
 one core.
 
+Several JSON files (grids run separately) are charted together; the fronts are over all of them.
+
 Uses Debian's python3-matplotlib (deploy/setup.sh). Usage:
   build/bin/hvss-bench pareto --json --csv docs/pareto.csv > docs/pareto.json
-  bench/plots/pareto_plot.py docs/pareto.json [--out docs/pareto.png]
+  bench/plots/pareto_plot.py docs/pareto.json [more.json ...] [--out docs/pareto.png]
 """
 
 import argparse
@@ -54,12 +56,12 @@ def front(points):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("json", help="output of hvss-bench pareto --json")
-    parser.add_argument("--out", default=None, help="PNG to write (default: beside the JSON)")
+    parser.add_argument("json", nargs="+", help="output of hvss-bench pareto --json")
+    parser.add_argument("--out", default=None, help="PNG to write (default: beside the first)")
     args = parser.parse_args()
-    path = pathlib.Path(args.json)
-    runs = json.loads(path.read_text())["runs"]
-    out = pathlib.Path(args.out) if args.out else path.with_suffix(".png")
+    paths = [pathlib.Path(p) for p in args.json]
+    runs = [r for p in paths for r in json.loads(p.read_text())["runs"]]
+    out = pathlib.Path(args.out) if args.out else paths[0].with_suffix(".png")
 
     metrics = [
         ("force error vs reference (relative RMS)", lambda r: r["force_relative_error"]),

@@ -1,22 +1,24 @@
 #include "server/loop/simulation.h"
 
+#include "common/stats/thread_cpu_time.h"
 #include "server/deformation/make_deformation.h"
 #include "server/response/make_force.h"
 
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
 namespace hvss::loop {
 namespace {
 
-// Microseconds since `since`, and `since` moved to now: consecutive stage times of one step.
-double lap_us(std::chrono::steady_clock::time_point& since) {
-  const auto now = std::chrono::steady_clock::now();
-  const double us = std::chrono::duration<double, std::micro>(now - since).count();
+// Thread CPU microseconds since `since` (CPU seconds), and `since` moved to now: consecutive stage
+// times of one step. CPU, not wall time: on a shared machine a step's wall time includes the
+// time the thread waited for a core, which would land in whichever stage was preempted.
+double lap_us(double& since) {
+  const double now = stats::thread_cpu_seconds();
+  const double us = 1e6 * (now - since);
   since = now;
   return us;
 }
@@ -61,7 +63,7 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
   }
   const double radius = tissue_.tool.radius;
   StageTimes times;
-  auto lap = std::chrono::steady_clock::now();
+  double lap = stats::thread_cpu_seconds();
   for (std::size_t i = 0; i < tools_.size(); ++i) {
     Tool& tool = tools_[i];
     out[i] = StepResult{};

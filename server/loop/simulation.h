@@ -20,8 +20,8 @@
 
 namespace hvss::loop {
 
-// Wall time of the stages of one server step (µs), shared by every tool of the step: what the
-// scaling experiment splits (hvss-bench scaling). collision = preprocessing (FCL + Algorithm I)
+// Thread CPU time of the stages of one server step (µs), shared by every tool of the step: what
+// the scaling experiment splits (hvss-bench scaling). collision = preprocessing (FCL + Algorithm I)
 // + the BVH refit + the penetration query; tissue = the sub-steps, with the guard's retries.
 struct StageTimes {
   double collision_us = 0;
