@@ -6,11 +6,8 @@
 #include "bench/hvss_bench/scene_variant.h"
 #include "common/haptics/force_variance.h"
 #include "common/stats/percentile.h"
-#include "server/loop/press_path.h"
 #include "server/scene/method_names.h"
 #include "server/scene/scene_loader.h"
-#include "server/scene/scene_meshes.h"
-#include "server/scene/tissue_scene.h"
 
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
@@ -96,19 +93,11 @@ ParetoRun run_pareto_case(const v1::Scene& base, const ParetoCase& c,
   v.force = scene::force_methods().at(c.force);
   v.server_rate_hz = c.server_rate_hz;
   v.backtracking_steps = c.backtracking_steps;
-  const v1::Scene scene = apply_variant(base, v);
-  const auto meshes = scene::load_scene_meshes(scene);
+  const TimedRun run = run_press_tumour_timed(apply_variant(base, v));
   ParetoRun out;
   out.c = c;
-  for (const auto& o : meshes.objects) {
-    out.nodes += static_cast<int>(o.mesh.points.size());
-    out.tetrahedra += static_cast<int>(o.mesh.tets.size());
-  }
-  auto tissue = scene::build_tissue_scene(scene, meshes);
-  const auto path = loop::press_tumour_path(tissue);
-  loop::Simulation sim(scene, std::move(tissue));
-  const TimedRun run = run_timed(sim, path);
-
+  out.nodes = run.nodes;
+  out.tetrahedra = run.tetrahedra;
   out.steps = static_cast<long>(run.steps.size());
   out.step_us_median = stats::percentile(run.wall_us, 0.5);
   out.step_us_p99 = stats::percentile(run.wall_us, 0.99);
@@ -116,7 +105,7 @@ ParetoRun run_pareto_case(const v1::Scene& base, const ParetoCase& c,
   out.cpu_us_p99 = stats::percentile(run.cpu_us, 0.99);
   double cpu = 0;
   for (double us : run.cpu_us) cpu += us;
-  out.cpu_per_sim_s = 1e-6 * cpu / sim.time();
+  out.cpu_per_sim_s = 1e-6 * cpu / (static_cast<double>(run.steps.size()) * run.period);
   out.series.reserve(run.steps.size());
   for (const auto& r : run.steps) {
     out.series.push_back({r.time, r.force, r.penetration});

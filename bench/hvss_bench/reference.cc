@@ -3,12 +3,8 @@
 #include "bench/hvss_bench/parallel_runs.h"
 #include "bench/hvss_bench/scene_run.h"
 #include "bench/hvss_bench/scene_variant.h"
-#include "common/stats/thread_cpu_time.h"
-#include "server/loop/press_path.h"
 #include "server/scene/method_names.h"
 #include "server/scene/scene_loader.h"
-#include "server/scene/scene_meshes.h"
-#include "server/scene/tissue_scene.h"
 
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
@@ -105,20 +101,12 @@ LevelRun run_level(const v1::Scene& base, const ReferenceSpec& spec, const Refer
   v.server_rate_hz = 1.0 / level.dt_s;
   v.tissue_dt_s = level.dt_s;
   v.penalty_stiffness_scale = spec.penalty_stiffness_scale;
-  const v1::Scene scene = apply_variant(base, v);
-  const auto meshes = scene::load_scene_meshes(scene);
+  const TimedRun run = run_press_tumour_timed(apply_variant(base, v));
   LevelRun out;
   out.level = level;
-  for (const auto& o : meshes.objects) {
-    out.nodes += static_cast<int>(o.mesh.points.size());
-    out.tetrahedra += static_cast<int>(o.mesh.tets.size());
-  }
-  auto tissue = scene::build_tissue_scene(scene, meshes);
-  const auto path = loop::press_tumour_path(tissue);
-  loop::Simulation sim(scene, std::move(tissue));
-  const double cpu0 = stats::thread_cpu_seconds();
-  const TimedRun run = run_timed(sim, path);
-  out.cpu_s = stats::thread_cpu_seconds() - cpu0;
+  out.nodes = run.nodes;
+  out.tetrahedra = run.tetrahedra;
+  out.cpu_s = run.cpu_s;
   out.series.reserve(run.steps.size());
   for (const auto& r : run.steps) out.series.push_back({r.time, r.force, r.penetration});
   return out;

@@ -49,4 +49,22 @@ TimedRun run_timed(loop::Simulation& sim, const loop::Trajectory& path, double e
   return run;
 }
 
+TimedRun run_press_tumour_timed(const v1::Scene& scene) {
+  const auto meshes = scene::load_scene_meshes(scene);
+  int nodes = 0, tetrahedra = 0;
+  for (const auto& o : meshes.objects) {
+    nodes += static_cast<int>(o.mesh.points.size());
+    tetrahedra += static_cast<int>(o.mesh.tets.size());
+  }
+  auto tissue = scene::build_tissue_scene(scene, meshes);
+  const auto path = loop::press_tumour_path(tissue);
+  loop::Simulation sim(scene, std::move(tissue));
+  const double cpu0 = stats::thread_cpu_seconds();
+  TimedRun run = run_timed(sim, path);
+  run.cpu_s = stats::thread_cpu_seconds() - cpu0;
+  run.nodes = nodes;
+  run.tetrahedra = tetrahedra;
+  return run;
+}
+
 }  // namespace hvss::bench

@@ -29,11 +29,17 @@ SceneRun run_press_tumour(v1::Scene scene, v1::DeformationMethod deformation,
 struct TimedRun {
   std::vector<loop::StepResult> steps;
   std::vector<double> wall_us, cpu_us;
-  double period = 0;  // server period (s)
+  double period = 0;              // server period (s)
+  double cpu_s = 0;               // thread CPU time of the whole run
+  int nodes = 0, tetrahedra = 0;  // of the scene's deformable objects
 };
 
 // Steps `sim` along `path` (the tool where the path is at the end of each step) until `end_s`
 // of simulated time (0: the path's end).
 TimedRun run_timed(loop::Simulation& sim, const loop::Trajectory& path, double end_s = 0);
+
+// A validated scene (e.g. bench/hvss_bench/scene_variant.h) built and run along its press_tumour
+// path with its own methods, timed, its nodes and tetrahedra counted.
+TimedRun run_press_tumour_timed(const v1::Scene& scene);
 
 }  // namespace hvss::bench
