@@ -1,5 +1,6 @@
 #include "server/loop/simulation.h"
 
+#include "common/stats/thread_cpu_time.h"
 #include "server/deformation/make_deformation.h"
 #include "server/response/make_force.h"
 
@@ -10,6 +11,19 @@
 #include <stdexcept>
 
 namespace hvss::loop {
+namespace {
+
+// Thread CPU microseconds since `since` (CPU seconds), and `since` moved to now: consecutive stage
+// times of one step. CPU, not wall time: on a shared machine a step's wall time includes the
+// time the thread waited for a core, which would land in whichever stage was preempted.
+double lap_us(double& since) {
+  const double now = stats::thread_cpu_seconds();
+  const double us = 1e6 * (now - since);
+  since = now;
+  return us;
+}
+
+}  // namespace
 
 Simulation::Simulation(const v1::Scene& scene, scene::TissueScene tissue, int tools)
     : methods_(scene.methods()),
@@ -48,6 +62,8 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
     throw std::invalid_argument("Simulation::step: one target and one result per tool");
   }
   const double radius = tissue_.tool.radius;
+  StageTimes times;
+  double lap = stats::thread_cpu_seconds();
   for (std::size_t i = 0; i < tools_.size(); ++i) {
     Tool& tool = tools_[i];
     out[i] = StepResult{};
@@ -75,20 +91,26 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
     out[i].contact = tool.frame.in_contact();
   }
 
+  times.collision_us = lap_us(lap);
+
   // Deformation step (Sec. II-B) of every tool, their loads summed, then the tissue advances by
   // whole sub-steps.
   for (Tool& tool : tools_) {
     if (tool.present) tool.deformation->apply(tool.frame, tissue_.model, loads_);
   }
   loads_.commit(tissue_.model);
+  times.deformation_us = lap_us(lap);
   int cg_iterations = 0;
   const StepHealth health = advance_tissue(cg_iterations);
+  times.tissue_us = lap_us(lap);
   for (Tool& tool : tools_) {
     if (tool.present) tool.deformation->after_tissue_step(tool.frame, tissue_.model);
   }
+  times.deformation_us += lap_us(lap);
   for (int s = 0; s < static_cast<int>(tissue_.surfaces.size()); ++s) {
     tissue_.world.update(s, tissue_.model.positions());
   }
+  times.collision_us += lap_us(lap);
 
   ++steps_;
   const bool tissue_finite = tissue_.model.finite();
@@ -105,6 +127,7 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
     for (const auto& c : tissue_.world.sphere_contacts(r.tool, radius)) {
       r.penetration = std::max(r.penetration, c.depth);
     }
+    times.collision_us += lap_us(lap);
     // Force-feedback step (Sec. II-C). A non-finite force never leaves the server.
     r.force = tool.force->tool_force(tool.frame, tissue_.model);
     r.finite = tissue_finite && r.force.allFinite();
@@ -116,7 +139,9 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
     r.tool_stiffness = tool.force->tool_stiffness();
     if (r.tool_stiffness && !r.tool_stiffness->allFinite()) r.tool_stiffness.reset();
     tool.previous = r.tool;
+    times.force_us += lap_us(lap);
   }
+  for (StepResult& r : out) r.stage_us = times;
 }
 
 void Simulation::run_substeps(int count, double dt, int& cg_iterations) {
