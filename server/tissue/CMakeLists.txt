@@ -2,6 +2,7 @@
 # and its integrators.
 # Plain C++ structs in, no protobuf: the scene stage converts.
 add_library(hvss_tissue STATIC
+  active_region.cc
   coarse_space.cc
   constraint_set.cc
   corotational_tet.cc

@@ -78,25 +78,56 @@ CoarseSpace::CoarseSpace(std::span<const Eigen::Vector3d> x, std::span<const std
   for (int g = 0; g < aggregates_; ++g) {
     for (int i : groups[g]) aggregate_of_[i] = g;
   }
+  base_aggregate_ = aggregate_of_;
+  frozen_.assign(fixed.begin(), fixed.end());
+  in_coarse_.assign(static_cast<std::size_t>(aggregates_), 1);
+  apply_mask();
   rc_.resize(dofs());
   yc_.resize(dofs());
 }
 
+void CoarseSpace::apply_mask() {
+  members_.clear();
+  for (std::size_t i = 0; i < base_aggregate_.size(); ++i) {
+    const int g = base_aggregate_[i];
+    const bool in = g >= 0 && !frozen_[i] && in_coarse_[static_cast<std::size_t>(g)];
+    aggregate_of_[i] = in ? g : -1;
+    if (in) members_.push_back(static_cast<int>(i));
+  }
+}
+
+void CoarseSpace::mask(std::span<const std::uint8_t> frozen) {
+  frozen_.assign(frozen.begin(), frozen.end());
+  apply_mask();
+}
+
 bool CoarseSpace::refresh(const LinearisedSystem& a, std::span<const Eigen::Vector3d> x) {
-  // Rotation arms about each aggregate's current centroid.
+  // Aggregates with at least 4 unmasked nodes (3 non-collinear ones fix a rigid motion).
+  std::vector<int> awake(static_cast<std::size_t>(aggregates_), 0);
+  for (std::size_t i = 0; i < base_aggregate_.size(); ++i) {
+    if (base_aggregate_[i] >= 0 && !frozen_[i])
+      ++awake[static_cast<std::size_t>(base_aggregate_[i])];
+  }
+  for (int g = 0; g < aggregates_; ++g) in_coarse_[g] = awake[g] >= 4 ? 1 : 0;
+  apply_mask();
+  // Rotation arms about each aggregate's current centroid, for every node of the aggregation
+  // (a node the mask lets in later uses the same arms in P and P^T, so B stays symmetric).
   std::vector<Eigen::Vector3d> centre(aggregates_, Eigen::Vector3d::Zero());
   std::vector<int> count(aggregates_, 0);
   for (std::size_t i = 0; i < x.size(); ++i) {
-    if (aggregate_of_[i] < 0) continue;
-    centre[aggregate_of_[i]] += x[i];
-    ++count[aggregate_of_[i]];
+    if (base_aggregate_[i] < 0) continue;
+    centre[base_aggregate_[i]] += x[i];
+    ++count[base_aggregate_[i]];
   }
   for (int g = 0; g < aggregates_; ++g) centre[g] /= std::max(1, count[g]);
   for (std::size_t i = 0; i < x.size(); ++i) {
     arm_[i].setZero();
-    if (aggregate_of_[i] >= 0) arm_[i] = x[i] - centre[aggregate_of_[i]];
+    if (base_aggregate_[i] >= 0) arm_[i] = x[i] - centre[base_aggregate_[i]];
   }
   Eigen::MatrixXd ac = a.galerkin(*this);
+  for (int g = 0; g < aggregates_; ++g) {
+    if (!in_coarse_[g]) ac.block(per_ * g, per_ * g, per_, per_).setIdentity();
+  }
   Eigen::LLT<Eigen::MatrixXd> llt(ac);
   if (llt.info() != Eigen::Success) return false;
   factor_ = std::move(llt);
@@ -108,17 +139,15 @@ void CoarseSpace::add_correction(std::span<const Eigen::Vector3d> r,
                                  std::span<Eigen::Vector3d> z) const {
   if (!ready_) return;
   rc_.setZero();
-  for (std::size_t i = 0; i < r.size(); ++i) {
+  for (const int i : members_) {
     const int g = aggregate_of_[i];
-    if (g < 0) continue;
     rc_.segment<3>(per_ * g) += r[i];
     if (per_ == 6) rc_.segment<3>(per_ * g + 3) += arm_[i].cross(r[i]);
   }
   yc_ = rc_;
   factor_.solveInPlace(yc_);
-  for (std::size_t i = 0; i < z.size(); ++i) {
+  for (const int i : members_) {
     const int g = aggregate_of_[i];
-    if (g < 0) continue;
     z[i] += yc_.segment<3>(per_ * g);
     if (per_ == 6) z[i] += Eigen::Vector3d(yc_.segment<3>(per_ * g + 3)).cross(arm_[i]);
   }

@@ -15,6 +15,13 @@
 // and small (3 or 6 x the aggregate count), factored by Cholesky; it is refreshed every few steps
 // (ImplicitSolverOptions::coarse_refresh_steps) because any SPD preconditioner keeps PCG exact:
 // a lagged one only costs iterations, never accuracy.
+//
+// Region sleeping (active_region.h) makes asleep nodes Dirichlet nodes of the solve. mask() takes
+// them out of the prolongation P (their rows zero) without refactoring: B^-1 = D^-1 + P_m C^-1
+// P_m^T stays SPD on the awake nodes for any SPD C, so a coarse matrix built for another active
+// set only costs iterations. refresh() builds C for the current mask; an aggregate with fewer
+// than 4 awake nodes (its rotation block would be singular) is left out until the next refresh
+// (its nodes get block-Jacobi only, its coarse block is the identity, decoupled).
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -43,10 +50,14 @@ class CoarseSpace {
   bool refresh(const LinearisedSystem& a, std::span<const Eigen::Vector3d> x);
   bool ready() const { return ready_; }
 
+  // Takes the nodes with frozen[i] != 0 (fixed or asleep) out of P; keeps the factor.
+  void mask(std::span<const std::uint8_t> frozen);
+
   // z += P (P^T A P)^-1 P^T r.
   void add_correction(std::span<const Eigen::Vector3d> r, std::span<Eigen::Vector3d> z) const;
 
-  // Node i's aggregate (-1 for fixed nodes) and its arm x_i - centroid at the last refresh.
+  // Node i's aggregate (-1 for fixed, masked and left-out nodes) and its arm x_i - centroid at
+  // the last refresh.
   std::span<const int> aggregate_of() const { return aggregate_of_; }
   std::span<const Eigen::Vector3d> arms() const { return arm_; }
   int per_aggregate() const { return per_; }
@@ -54,7 +65,12 @@ class CoarseSpace {
  private:
   int aggregates_ = 0;
   int per_ = 3;
+  void apply_mask();
+  std::vector<int> base_aggregate_;  // the aggregation of the free nodes, fixed at construction
+  std::vector<std::uint8_t> frozen_;
+  std::vector<std::uint8_t> in_coarse_;  // per aggregate, at the last refresh
   std::vector<int> aggregate_of_;
+  std::vector<int> members_;  // nodes with aggregate_of_ >= 0
   std::vector<Eigen::Vector3d> arm_;
   Eigen::LLT<Eigen::MatrixXd> factor_;
   bool ready_ = false;

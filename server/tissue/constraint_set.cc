@@ -5,61 +5,63 @@
 namespace hvss::tissue {
 namespace {
 
-// One family of scalar constraints on N nodes (area, volume); distance is specialised below
-// because its two gradients are opposite.
+// One constraint's force (Teschner 2004, Eq. 6-7) times `sign` added to f; returns its energy.
+// Area and volume: F_i = (-k C - k_d sum_j dC/dx_j . v_j) dC/dx_i.
 template <class Constraint, std::size_t N = Constraint::kNodes>
-double add_family_forces(std::span<const Constraint> cs, std::span<const Eigen::Vector3d> x,
-                         std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f) {
-  double energy = 0;
+double add_scalar_force(const Constraint& k, std::span<const Eigen::Vector3d> x,
+                        std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f,
+                        double sign) {
   std::array<Eigen::Vector3d, N> g;
-  for (const Constraint& k : cs) {
-    const double value = k.evaluate(x, g);
-    double rate = 0;  // dC/dt = sum_j dC/dx_j . v_j
-    for (std::size_t a = 0; a < N; ++a) rate += g[a].dot(v[k.nodes[a]]);
-    const double s = -k.stiffness * value - k.damping * rate;
-    for (std::size_t a = 0; a < N; ++a) f[k.nodes[a]] += s * g[a];
-    energy += 0.5 * k.stiffness * value * value;
-  }
-  return energy;
+  const double value = k.evaluate(x, g);
+  double rate = 0;  // dC/dt = sum_j dC/dx_j . v_j
+  for (std::size_t a = 0; a < N; ++a) rate += g[a].dot(v[k.nodes[a]]);
+  const double s = sign * (-k.stiffness * value - k.damping * rate);
+  for (std::size_t a = 0; a < N; ++a) f[k.nodes[a]] += s * g[a];
+  return 0.5 * k.stiffness * value * value;
 }
 
-double add_distance_forces(std::span<const DistanceConstraint> cs,
-                           std::span<const Eigen::Vector3d> x, std::span<const Eigen::Vector3d> v,
-                           std::span<Eigen::Vector3d> f) {
-  double energy = 0;
+// Distance: its two gradients are opposite.
+double add_force(const DistanceConstraint& k, std::span<const Eigen::Vector3d> x,
+                 std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f, double sign) {
   std::array<Eigen::Vector3d, 2> g;
-  for (const DistanceConstraint& k : cs) {
-    const double value = k.evaluate(x, g);
-    const double rate = g[1].dot(v[k.nodes[1]] - v[k.nodes[0]]);
-    const Eigen::Vector3d force = (-k.stiffness * value - k.damping * rate) * g[1];
-    f[k.nodes[1]] += force;
-    f[k.nodes[0]] -= force;
-    energy += 0.5 * k.stiffness * value * value;
-  }
-  return energy;
+  const double value = k.evaluate(x, g);
+  const double rate = g[1].dot(v[k.nodes[1]] - v[k.nodes[0]]);
+  const Eigen::Vector3d force = (sign * (-k.stiffness * value - k.damping * rate)) * g[1];
+  f[k.nodes[1]] += force;
+  f[k.nodes[0]] -= force;
+  return 0.5 * k.stiffness * value * value;
 }
-
-double add_binding_forces(std::span<const BindingSpring> bs, std::span<const Eigen::Vector3d> x,
-                          std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f) {
-  double energy = 0;
-  for (const BindingSpring& b : bs) {
-    const Eigen::Vector3d d = b.offset(x);
-    const Eigen::Vector3d force = -b.stiffness * d - b.damping * b.offset(v);  // on the node
-    f[b.node] += force;
-    for (int a = 0; a < 4; ++a) f[b.tet[a]] -= b.weights[a] * force;
-    energy += 0.5 * b.stiffness * d.squaredNorm();
-  }
-  return energy;
+double add_force(const AreaConstraint& k, std::span<const Eigen::Vector3d> x,
+                 std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f, double sign) {
+  return add_scalar_force(k, x, v, f, sign);
 }
-
-double add_corotational_forces(std::span<const CorotationalTet> ts,
-                               std::span<const Eigen::Vector3d> x,
-                               std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f) {
-  double energy = 0;
+double add_force(const VolumeConstraint& k, std::span<const Eigen::Vector3d> x,
+                 std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f, double sign) {
+  return add_scalar_force(k, x, v, f, sign);
+}
+double add_force(const BindingSpring& b, std::span<const Eigen::Vector3d> x,
+                 std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f, double sign) {
+  const Eigen::Vector3d d = b.offset(x);
+  const Eigen::Vector3d force = sign * (-b.stiffness * d - b.damping * b.offset(v));  // on the node
+  f[b.node] += force;
+  for (int a = 0; a < 4; ++a) f[b.tet[a]] -= b.weights[a] * force;
+  return 0.5 * b.stiffness * d.squaredNorm();
+}
+double add_force(const CorotationalTet& t, std::span<const Eigen::Vector3d> x,
+                 std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f, double sign) {
   std::array<Eigen::Vector3d, 4> g;
-  for (const CorotationalTet& t : ts) {
-    energy += t.forces(x, v, g);
-    for (int a = 0; a < 4; ++a) f[t.nodes[a]] += g[a];
+  const double energy = t.forces(x, v, g);
+  for (int a = 0; a < 4; ++a) f[t.nodes[a]] += sign * g[a];
+  return energy;
+}
+
+template <class Constraint>
+double add_family(const std::vector<Constraint>& cs, IndexList which,
+                  std::span<const Eigen::Vector3d> x, std::span<const Eigen::Vector3d> v,
+                  std::span<Eigen::Vector3d> f) {
+  double energy = 0;
+  for (std::size_t k = 0; k < which.size(); ++k) {
+    energy += add_force(cs[static_cast<std::size_t>(which[k])], x, v, f, 1.0);
   }
   return energy;
 }
@@ -69,12 +71,70 @@ double add_corotational_forces(std::span<const CorotationalTet> ts,
 double ConstraintSet::add_forces(std::span<const Eigen::Vector3d> x,
                                  std::span<const Eigen::Vector3d> v,
                                  std::span<Eigen::Vector3d> f) const {
-  double e = add_distance_forces(distance, x, v, f);
-  e += add_family_forces<AreaConstraint>(area, x, v, f);
-  e += add_family_forces<VolumeConstraint>(volume, x, v, f);
-  e += add_binding_forces(bindings, x, v, f);
-  e += add_corotational_forces(corotational, x, v, f);
+  return add_forces(x, v, f, everything({}));
+}
+
+double ConstraintSet::add_forces(std::span<const Eigen::Vector3d> x,
+                                 std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f,
+                                 const ActiveSet& active) const {
+  double e = add_family(distance, active.distance, x, v, f);
+  e += add_family(area, active.area, x, v, f);
+  e += add_family(volume, active.volume, x, v, f);
+  e += add_family(bindings, active.bindings, x, v, f);
+  e += add_family(corotational, active.corotational, x, v, f);
   return e;
+}
+
+void ConstraintSet::add_force_of(ConstraintFamily family, int index,
+                                 std::span<const Eigen::Vector3d> x,
+                                 std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f,
+                                 double sign) const {
+  const auto i = static_cast<std::size_t>(index);
+  switch (family) {
+    case ConstraintFamily::distance:
+      add_force(distance[i], x, v, f, sign);
+      return;
+    case ConstraintFamily::area:
+      add_force(area[i], x, v, f, sign);
+      return;
+    case ConstraintFamily::volume:
+      add_force(volume[i], x, v, f, sign);
+      return;
+    case ConstraintFamily::binding:
+      add_force(bindings[i], x, v, f, sign);
+      return;
+    case ConstraintFamily::corotational:
+      add_force(corotational[i], x, v, f, sign);
+      return;
+  }
+}
+
+std::size_t ConstraintSet::family_size(ConstraintFamily family) const {
+  switch (family) {
+    case ConstraintFamily::distance:
+      return distance.size();
+    case ConstraintFamily::area:
+      return area.size();
+    case ConstraintFamily::volume:
+      return volume.size();
+    case ConstraintFamily::binding:
+      return bindings.size();
+    case ConstraintFamily::corotational:
+      return corotational.size();
+  }
+  return 0;
+}
+
+ActiveSet ConstraintSet::everything(std::span<const std::uint8_t> fixed) const {
+  ActiveSet a;
+  a.distance = IndexList::all(distance.size());
+  a.area = IndexList::all(area.size());
+  a.volume = IndexList::all(volume.size());
+  a.bindings = IndexList::all(bindings.size());
+  a.corotational = IndexList::all(corotational.size());
+  a.nodes = IndexList::all(fixed.size());
+  a.frozen = fixed;
+  return a;
 }
 
 double ConstraintSet::energy(std::span<const Eigen::Vector3d> x) const {

@@ -8,9 +8,11 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cstdint>
 #include <span>
 #include <vector>
 
+#include "server/tissue/active_set.h"
 #include "server/tissue/area_constraint.h"
 #include "server/tissue/binding.h"
 #include "server/tissue/corotational_tet.h"
@@ -18,6 +20,9 @@
 #include "server/tissue/volume_constraint.h"
 
 namespace hvss::tissue {
+
+enum class ConstraintFamily : std::uint8_t { distance, area, volume, binding, corotational };
+inline constexpr int kConstraintFamilies = 5;
 
 struct ConstraintSet {
   std::vector<DistanceConstraint> distance;
@@ -35,6 +40,40 @@ struct ConstraintSet {
   // potential energy sum 1/2 k C^2 (+ bindings, + element energies).
   double add_forces(std::span<const Eigen::Vector3d> x, std::span<const Eigen::Vector3d> v,
                     std::span<Eigen::Vector3d> f) const;
+  // The same over the constraints of `active` only (region sleeping); returns their energy.
+  double add_forces(std::span<const Eigen::Vector3d> x, std::span<const Eigen::Vector3d> v,
+                    std::span<Eigen::Vector3d> f, const ActiveSet& active) const;
+  // f += sign x the force of one constraint on its nodes.
+  void add_force_of(ConstraintFamily family, int index, std::span<const Eigen::Vector3d> x,
+                    std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f,
+                    double sign) const;
+
+  // Every constraint and every node, with `fixed` as the Dirichlet mask (no region sleeping).
+  ActiveSet everything(std::span<const std::uint8_t> fixed) const;
+  std::size_t family_size(ConstraintFamily family) const;
+  // Calls visit(node) for each node of one constraint.
+  template <class Visit>
+  void for_each_node(ConstraintFamily family, int index, Visit&& visit) const {
+    const auto i = static_cast<std::size_t>(index);
+    switch (family) {
+      case ConstraintFamily::distance:
+        for (auto n : distance[i].nodes) visit(n);
+        return;
+      case ConstraintFamily::area:
+        for (auto n : area[i].nodes) visit(n);
+        return;
+      case ConstraintFamily::volume:
+        for (auto n : volume[i].nodes) visit(n);
+        return;
+      case ConstraintFamily::binding:
+        visit(bindings[i].node);
+        for (auto n : bindings[i].tet) visit(n);
+        return;
+      case ConstraintFamily::corotational:
+        for (auto n : corotational[i].nodes) visit(n);
+        return;
+    }
+  }
 
   double energy(std::span<const Eigen::Vector3d> x) const;
 };

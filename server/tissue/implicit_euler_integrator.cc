@@ -7,10 +7,19 @@ namespace hvss::tissue {
 
 CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, const Loads& loads,
                                        double dt) {
+  return step(cs, s, loads, dt, cs.everything(s.fixed), 0);
+}
+
+CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, const Loads& loads,
+                                       double dt, const ActiveSet& active,
+                                       std::uint64_t generation) {
   const std::size_t n = s.position.size();
+  const auto frozen = active.frozen;
+  const IndexList nodes = active.nodes;
   force_.assign(n, Eigen::Vector3d::Zero());
   kv_.assign(n, Eigen::Vector3d::Zero());
-  rhs_.resize(n);
+  rhs_.assign(n, Eigen::Vector3d::Zero());
+  net_force_.resize(n);
   if (dv_.size() != n || !options_.warm_start) {
     dv_.assign(n, Eigen::Vector3d::Zero());
     prev_dv_.assign(n, Eigen::Vector3d::Zero());
@@ -31,24 +40,28 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
     }
   }
 
+  // Frozen nodes (fixed, asleep) are Dirichlet nodes: dv = 0, and no stale warm start when
+  // they wake.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!frozen[i]) continue;
+    dv_[i].setZero();
+    prev_dv_[i].setZero();
+    prev2_dv_[i].setZero();
+  }
+
   // One pass: forces, K v, and A = M + h D + h^2 K (Baraff & Witkin Eq. 6, df/dx = -K).
-  system_.linearise(cs, s.position, s.velocity, s.mass, s.fixed, {1, dt, dt * dt}, force_, kv_,
+  system_.linearise(cs, s.position, s.velocity, s.mass, active, {1, dt, dt * dt}, force_, kv_,
                     loads.stiffness);
   external_loads_at(loads, s.position, external_);
   std::size_t free = 0;
-  double max_f2 = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (s.fixed[i]) {
-      rhs_[i].setZero();
-      dv_[i].setZero();
-      continue;
-    }
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    const auto i = static_cast<std::size_t>(nodes[k]);
+    if (frozen[i]) continue;
     ++free;
     const Eigen::Vector3d f = force_[i] + external_[i] + s.mass[i] * loads.gravity;
-    max_f2 = std::max(max_f2, f.squaredNorm());
+    net_force_[i] = f;
     rhs_[i] = dt * (f - dt * kv_[i]);
   }
-  max_net_force_ = std::sqrt(max_f2);
 
   // Absolute floor: an RMS force of cg_force_floor per free node, as an impulse (solver_options.h).
   const double absolute = dt * options_.cg_force_floor * std::sqrt(static_cast<double>(free));
@@ -59,10 +72,22 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
       coarse_.emplace(s.position, s.fixed, options_.coarse_nodes_per_aggregate,
                       options_.coarse_rotations);
       solves_since_refresh_ = options_.coarse_refresh_steps;
+      masked_generation_ = generation - 1;
+    }
+    if (generation != masked_generation_) {
+      // A lagged coarse matrix with the new mask is still an SPD preconditioner (coarse_space.h);
+      // refresh early only when the awake region changed by more than a fifth.
+      coarse_->mask(frozen);
+      masked_generation_ = generation;
+      const int now = static_cast<int>(free);
+      if (5 * std::abs(now - awake_at_refresh_) > std::max(awake_at_refresh_, 1)) {
+        solves_since_refresh_ = options_.coarse_refresh_steps;
+      }
     }
     if (solves_since_refresh_ >= options_.coarse_refresh_steps) {
       coarse_->refresh(system_, s.position);
       solves_since_refresh_ = 0;
+      awake_at_refresh_ = static_cast<int>(free);
     }
     ++solves_since_refresh_;
   }
@@ -71,22 +96,23 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
       solve_pcg([&](std::span<const Eigen::Vector3d> p,
                     std::span<Eigen::Vector3d> y) { system_.apply(p, y); },
                 [&](std::span<const Eigen::Vector3d> r, std::span<Eigen::Vector3d> z) {
-                  for (std::size_t i = 0; i < n; ++i) z[i] = inv_diag[i] * r[i];
+                  for (std::size_t k = 0; k < nodes.size(); ++k) {
+                    const auto i = static_cast<std::size_t>(nodes[k]);
+                    z[i] = inv_diag[i] * r[i];
+                  }
                   if (two_level) coarse_->add_correction(r, z);
                 },
-                rhs_, dv_, options_.cg_tolerance, options_.cg_max_iterations, ws_, absolute);
+                rhs_, dv_, options_.cg_tolerance, options_.cg_max_iterations, ws_, absolute, nodes);
 
-  double max_v2 = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (s.fixed[i]) {
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    const auto i = static_cast<std::size_t>(nodes[k]);
+    if (frozen[i]) {
       s.velocity[i].setZero();
       continue;
     }
     s.velocity[i] += dv_[i];
     s.position[i] += dt * s.velocity[i];
-    max_v2 = std::max(max_v2, s.velocity[i].squaredNorm());
   }
-  max_velocity_ = std::sqrt(max_v2);
   return result;
 }
 

@@ -10,7 +10,10 @@
 
 #include <Eigen/Core>
 
+#include <array>
+#include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "server/tissue/coarse_space.h"
@@ -33,23 +36,36 @@ class ImplicitEulerIntegrator {
   const ImplicitSolverOptions& options() const { return options_; }
 
   CgResult step(const ConstraintSet& cs, NodeState& s, const Loads& loads, double dt);
-  // Of the last step, over free nodes: the largest net force (internal + external + gravity) at
-  // its start [N] and the largest velocity at its end [m/s] (the sleeping test).
-  double max_net_force() const { return max_net_force_; }
-  double max_velocity() const { return max_velocity_; }
+  // One step of the nodes of `active` (region sleeping, active_region.h): its frozen nodes are
+  // Dirichlet nodes, held still. `generation` changes whenever the active set does (the coarse
+  // space's mask follows it).
+  CgResult step(const ConstraintSet& cs, NodeState& s, const Loads& loads, double dt,
+                const ActiveSet& active, std::uint64_t generation);
+  // Of the last step, per node: the net force (internal + external + gravity) at its start [N]
+  // on the nodes it integrated (the sleeping test).
+  std::span<const Eigen::Vector3d> net_force() const { return net_force_; }
   // Forget the warm start (after the model was put at rest by sleeping).
   void reset_warm_start() { dv_.clear(); }
+  // Keep the warm start, and go back to it to redo a step (region sleeping's retry).
+  void save_warm_start() { saved_ = {dv_, prev_dv_, prev2_dv_}; }
+  void restore_warm_start() {
+    dv_ = saved_[0];
+    prev_dv_ = saved_[1];
+    prev2_dv_ = saved_[2];
+  }
   // The coarse level of the two-level preconditioner, if one was built (for tests and benches).
   const CoarseSpace* coarse_space() const { return coarse_ ? &*coarse_ : nullptr; }
 
  private:
-  double max_net_force_ = 0, max_velocity_ = 0;
   ImplicitSolverOptions options_;
   LinearisedSystem system_;
-  std::vector<Eigen::Vector3d> force_, external_, rhs_, kv_, dv_, prev_dv_, prev2_dv_;
+  std::vector<Eigen::Vector3d> force_, external_, rhs_, kv_, dv_, prev_dv_, prev2_dv_, net_force_;
+  std::array<std::vector<Eigen::Vector3d>, 3> saved_;
   CgWorkspace ws_;
   std::optional<CoarseSpace> coarse_;
   int solves_since_refresh_ = 0;
+  std::uint64_t masked_generation_ = 0;  // of the active set the coarse mask was made for
+  int awake_at_refresh_ = 0;
 };
 
 }  // namespace hvss::tissue

@@ -21,15 +21,16 @@ inline void add_outer_upper(Eigen::Matrix3d& m, const Eigen::Vector3d& g, double
 }
 
 template <class Constraint, std::size_t N = Constraint::kNodes, class RowT>
-void linearise_family(std::span<const Constraint> cs, std::span<const Eigen::Vector3d> x,
-                      std::span<const Eigen::Vector3d> v, SystemCoefficients coef,
-                      std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv,
-                      std::span<Eigen::Matrix3d> diag, std::vector<RowT>& rows) {
-  rows.resize(cs.size());
+void linearise_family(std::span<const Constraint> cs, IndexList which,
+                      std::span<const Eigen::Vector3d> x, std::span<const Eigen::Vector3d> v,
+                      SystemCoefficients coef, std::span<Eigen::Vector3d> f,
+                      std::span<Eigen::Vector3d> kv, std::span<Eigen::Matrix3d> diag,
+                      std::vector<RowT>& rows) {
+  rows.resize(which.size());
   std::array<Eigen::Vector3d, N> g;
   const bool want_kv = !kv.empty();
-  for (std::size_t c = 0; c < cs.size(); ++c) {
-    const Constraint& k = cs[c];
+  for (std::size_t c = 0; c < which.size(); ++c) {
+    const Constraint& k = cs[static_cast<std::size_t>(which[c])];
     const double value = k.evaluate(x, g);
     double rate = 0;
     for (std::size_t a = 0; a < N; ++a) rate += g[a].dot(v[k.nodes[a]]);
@@ -55,17 +56,25 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
                                  std::span<const std::uint8_t> fixed, SystemCoefficients coef,
                                  std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv,
                                  std::span<const ExternalStiffness> external) {
+  linearise(cs, x, v, mass, cs.everything(fixed), coef, f, kv, external);
+}
+
+void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen::Vector3d> x,
+                                 std::span<const Eigen::Vector3d> v, std::span<const double> mass,
+                                 const ActiveSet& active, SystemCoefficients coef,
+                                 std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv,
+                                 std::span<const ExternalStiffness> external) {
   const std::size_t n = x.size();
   mass_.resize(n);
   for (std::size_t i = 0; i < n; ++i) mass_[i] = coef.mass * mass[i];
-  fixed_.assign(fixed.begin(), fixed.end());
+  fixed_.assign(active.frozen.begin(), active.frozen.end());
   inv_diag_.assign(n, Eigen::Matrix3d::Zero());
   const bool want_kv = !kv.empty();
 
-  distance_.resize(cs.distance.size());
+  distance_.resize(active.distance.size());
   std::array<Eigen::Vector3d, 2> g;
-  for (std::size_t c = 0; c < cs.distance.size(); ++c) {
-    const DistanceConstraint& k = cs.distance[c];
+  for (std::size_t c = 0; c < active.distance.size(); ++c) {
+    const DistanceConstraint& k = cs.distance[static_cast<std::size_t>(active.distance[c])];
     const double value = k.evaluate(x, g);
     const Eigen::Vector3d dv = v[k.nodes[1]] - v[k.nodes[0]];
     const double rate = g[1].dot(dv);
@@ -104,18 +113,18 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
       (*m)(2, 2) += b22;
     }
   }
-  linearise_family<AreaConstraint>(cs.area, x, v, coef, f, kv, inv_diag_, area_);
+  linearise_family<AreaConstraint>(cs.area, active.area, x, v, coef, f, kv, inv_diag_, area_);
   std::vector<Row<4>>& tets = scratch_volume_;
-  linearise_family<VolumeConstraint>(cs.volume, x, v, coef, f, kv, inv_diag_, tets);
+  linearise_family<VolumeConstraint>(cs.volume, active.volume, x, v, coef, f, kv, inv_diag_, tets);
   volume_.resize(tets.size());
   for (std::size_t c = 0; c < tets.size(); ++c) {
     volume_[c].nodes = tets[c].nodes;
     volume_[c].g = {tets[c].g[1], tets[c].g[2], tets[c].g[3]};
   }
 
-  bindings_.resize(cs.bindings.size());
-  for (std::size_t c = 0; c < cs.bindings.size(); ++c) {
-    const BindingSpring& b = cs.bindings[c];
+  bindings_.resize(active.bindings.size());
+  for (std::size_t c = 0; c < active.bindings.size(); ++c) {
+    const BindingSpring& b = cs.bindings[static_cast<std::size_t>(active.bindings[c])];
     const Eigen::Vector3d d = b.offset(x);
     const Eigen::Vector3d rel = b.offset(v);
     const Eigen::Vector3d force = -b.stiffness * d - b.damping * rel;
@@ -130,9 +139,9 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
     }
   }
 
-  corotational_.resize(cs.corotational.size());
-  for (std::size_t c = 0; c < cs.corotational.size(); ++c) {
-    const CorotationalTet& t = cs.corotational[c];
+  corotational_.resize(active.corotational.size());
+  for (std::size_t c = 0; c < active.corotational.size(); ++c) {
+    const CorotationalTet& t = cs.corotational[static_cast<std::size_t>(active.corotational[c])];
     const CorotationalTet::Evaluation e = t.evaluate(x);
     // K_w v / V0 (corotational_tet.h): the damping force and, for the right-hand side, K v.
     const Eigen::Matrix3d sv = t.warped_stress(e.c, v);

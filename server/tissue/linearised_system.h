@@ -51,8 +51,15 @@ class LinearisedSystem {
                  std::span<const std::uint8_t> fixed, SystemCoefficients coef,
                  std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv,
                  std::span<const ExternalStiffness> external = {});
+  // The same over the constraints of `active` only, its frozen nodes (fixed or asleep: region
+  // sleeping) removed from the system like fixed nodes; f and kv get only those constraints'
+  // terms. `active` must stay valid until the next linearise().
+  void linearise(const ConstraintSet& cs, std::span<const Eigen::Vector3d> x,
+                 std::span<const Eigen::Vector3d> v, std::span<const double> mass,
+                 const ActiveSet& active, SystemCoefficients coef, std::span<Eigen::Vector3d> f,
+                 std::span<Eigen::Vector3d> kv, std::span<const ExternalStiffness> external = {});
 
-  // y = A p; rows of fixed nodes are zero.
+  // y = A p; rows of frozen nodes are zero (p must be zero on them).
   void apply(std::span<const Eigen::Vector3d> p, std::span<Eigen::Vector3d> y) const;
 
   // Inverse of each 3x3 diagonal block of A (zero for fixed nodes).
@@ -109,7 +116,7 @@ class LinearisedSystem {
   std::vector<CorotationalRow> corotational_;
   std::vector<ExternalStiffness> external_;  // stiffness scaled by coef.stiffness
   std::vector<double> mass_;                 // coef.mass * m
-  std::vector<std::uint8_t> fixed_;
+  std::vector<std::uint8_t> fixed_;          // the frozen mask: fixed or asleep
   std::vector<Eigen::Matrix3d> inv_diag_;
 };
 

@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "server/tissue/active_region.h"
 #include "server/tissue/implicit_euler_integrator.h"
 #include "server/tissue/linearised_system.h"
 #include "server/tissue/model_builder.h"
@@ -23,15 +24,30 @@ struct MassPointModel::Impl {
   ImplicitEulerIntegrator implicit;
   StepStats stats;
   ImplicitSolverOptions options;
-  // Sleeping (solver_options.h): consecutive quiet steps, and whether the model sleeps.
-  int quiet_steps = 0;
-  bool asleep = false;
+  ActiveRegion region;              // region sleeping (active_region.h)
   std::vector<int> stiffness_slot;  // per node: index into loads.stiffness, or -1
+
+  std::vector<Eigen::Vector3d> saved_position, saved_velocity;  // a step to redo (step())
+
+  // A node touched (a load, a placement) wakes with its ring of neighbours: the front then
+  // starts one layer out.
+  void wake_node(int node) {
+    if (!region.asleep(node)) return;
+    const int seed[1] = {node};
+    region.wake_around(seed, 1, model.constraints, model.state.position, model.state.velocity);
+  }
+  // A load change on an asleep node wakes it only beyond sleep_force (the server re-sets its
+  // contact loads every step, and rounding changes them in the last bits).
+  void load_changed(int node, const Eigen::Vector3d& effective) {
+    if (region.load_wakes(node, effective, options.sleep_force)) wake_node(node);
+  }
+  SleepThresholds thresholds() const {
+    return {options.sleep_velocity, options.sleep_force, options.sleep_steps};
+  }
 
   void drop_stiffness(int node) {
     const int slot = stiffness_slot[node];
     if (slot < 0) return;
-    wake();
     auto& list = loads.stiffness;
     stiffness_slot[list.back().node] = slot;
     list[slot] = list.back();
@@ -39,10 +55,7 @@ struct MassPointModel::Impl {
     stiffness_slot[node] = -1;
   }
 
-  void wake() {
-    asleep = false;
-    quiet_steps = 0;
-  }
+  void wake() { region.wake_all(); }
 
   double max_damping_s() const {
     double d = 0;
@@ -65,6 +78,7 @@ MassPointModel::MassPointModel(std::vector<BodySpec> bodies, std::vector<Binding
   impl_->rest = impl_->model.state.position;
   impl_->loads.external.assign(impl_->rest.size(), Eigen::Vector3d::Zero());
   impl_->stiffness_slot.assign(impl_->rest.size(), -1);
+  impl_->region = ActiveRegion(impl_->model.constraints, impl_->model.state.fixed);
   impl_->kind = kind;
 }
 
@@ -90,20 +104,20 @@ std::span<const Eigen::Vector3d> MassPointModel::rest_positions() const { return
 std::span<const double> MassPointModel::masses() const { return impl_->model.state.mass; }
 bool MassPointModel::is_fixed(int node) const { return impl_->model.state.fixed.at(node) != 0; }
 
-// Any change of the loads wakes a sleeping model; setting the same value does not (the server
-// re-sets its contact forces every step).
+// A load change on an asleep node beyond sleep_force wakes it (active_region.h); the new load
+// is its effective load at its frozen position (a stiffness load is anchored there).
 void MassPointModel::set_external_force(int node, const Eigen::Vector3d& f) {
   Eigen::Vector3d& slot = impl_->loads.external.at(node);
-  if (slot != f) impl_->wake();
   slot = f;
   impl_->drop_stiffness(node);
+  impl_->load_changed(node, f);
 }
 void MassPointModel::set_external_force(int node, const Eigen::Vector3d& f,
                                         const Eigen::Matrix3d& stiffness) {
   Impl& m = *impl_;
   Eigen::Vector3d& slot = m.loads.external.at(node);
-  if (slot != f) m.wake();
   slot = f;
+  m.load_changed(node, f);
   if (stiffness.isZero(0)) {
     m.drop_stiffness(node);
     return;
@@ -113,20 +127,19 @@ void MassPointModel::set_external_force(int node, const Eigen::Vector3d& f,
     m.loads.stiffness.push_back({node, Eigen::Matrix3d::Zero(), Eigen::Vector3d::Zero()});
   }
   ExternalStiffness& e = m.loads.stiffness[m.stiffness_slot[node]];
-  if (e.stiffness != stiffness) m.wake();
   e.stiffness = stiffness;
   e.reference = m.model.state.position[node];
 }
 void MassPointModel::clear_external_forces() {
-  for (Eigen::Vector3d& f : impl_->loads.external) {
-    if (!f.isZero(0)) {
-      impl_->wake();
-      f.setZero();
-    }
+  Impl& m = *impl_;
+  for (const ExternalStiffness& e : m.loads.stiffness) m.stiffness_slot[e.node] = -1;
+  m.loads.stiffness.clear();
+  for (int i = 0; i < node_count(); ++i) {
+    Eigen::Vector3d& f = m.loads.external[static_cast<std::size_t>(i)];
+    if (f.isZero(0)) continue;
+    f.setZero();
+    m.load_changed(i, f);
   }
-  if (!impl_->loads.stiffness.empty()) impl_->wake();
-  for (const ExternalStiffness& e : impl_->loads.stiffness) impl_->stiffness_slot[e.node] = -1;
-  impl_->loads.stiffness.clear();
 }
 void MassPointModel::set_gravity(const Eigen::Vector3d& g) {
   if (impl_->loads.gravity != g) impl_->wake();
@@ -140,39 +153,67 @@ void MassPointModel::set_solver_options(const ImplicitSolverOptions& options) {
   impl_->wake();
 }
 const ImplicitSolverOptions& MassPointModel::solver_options() const { return impl_->options; }
-bool MassPointModel::asleep() const { return impl_->asleep; }
+bool MassPointModel::asleep() const {
+  return impl_->region.everything_asleep() && impl_->region.free_count() > 0;
+}
+bool MassPointModel::asleep(int node) const { return impl_->region.asleep(node); }
+int MassPointModel::awake_node_count() const { return impl_->region.awake_count(); }
 void MassPointModel::wake() { impl_->wake(); }
 
 void MassPointModel::step(double dt) {
   if (!(dt > 0)) throw std::invalid_argument("MassPointModel::step: dt must be > 0");
   Impl& m = *impl_;
-  if (m.asleep) {  // nothing changed since the model came to rest: the step would be a no-op
+  if (asleep()) {  // nothing changed since the model came to rest: the step would be a no-op
     m.stats = {};
     m.stats.asleep = true;
     return;
   }
-  double max_force = 0, max_velocity = 0;
-  if (m.kind == IntegratorKind::verlet) {
-    m.verlet.step(m.model.constraints, m.model.state, m.loads, dt);
+  ConstraintSet& cs = m.model.constraints;
+  NodeState& s = m.model.state;
+  const SleepThresholds thresholds = m.thresholds();
+  // Region sleeping's active-set iteration (active_region.h): a step whose wake front is not
+  // quiet is redone with the front woken, widened by 1, 2, 3, 4, 5 rings (15 layers in all;
+  // doubling rings reached as far but woke up to 8 layers more than a front needed).
+  constexpr int kMaxRetries = 5;
+  const bool may_retry = m.options.sleeping && m.region.awake_count() < m.region.free_count();
+  if (may_retry) {
+    m.saved_position = s.position;
+    m.saved_velocity = s.velocity;
+    if (m.kind == IntegratorKind::implicit_euler) m.implicit.save_warm_start();
+  }
+  std::span<const Eigen::Vector3d> net_force;
+  int iterations = 0;
+  for (int attempt = 0;; ++attempt) {
+    const ActiveSet active = m.region.view(cs);
     m.stats = {};
-    max_force = m.verlet.max_net_force();
-    max_velocity = m.verlet.max_velocity();
-  } else {
-    const CgResult r = m.implicit.step(m.model.constraints, m.model.state, m.loads, dt);
-    m.stats = {r.iterations, r.relative_residual, r.converged, false};
-    max_force = m.implicit.max_net_force();
-    max_velocity = m.implicit.max_velocity();
+    if (m.kind == IntegratorKind::verlet) {
+      m.verlet.step(cs, s, m.loads, dt, active);
+      net_force = m.verlet.net_force();
+    } else {
+      const CgResult r = m.implicit.step(cs, s, m.loads, dt, active, m.region.generation());
+      iterations += r.iterations;
+      m.stats = {iterations, r.relative_residual, r.converged, false};
+      net_force = m.implicit.net_force();
+    }
+    m.stats.awake_nodes = m.region.awake_count();
+    m.stats.sleep_retries = attempt;
+    if (!may_retry) break;
+    const std::span<const int> woken = m.region.front(cs, s, m.loads, thresholds);
+    if (woken.empty()) break;
+    if (attempt == kMaxRetries) {  // keep this step; the next one starts with them awake
+      m.region.wake_around(woken, 1, cs, s.position, s.velocity);
+      break;
+    }
+    s.position = m.saved_position;
+    s.velocity = m.saved_velocity;
+    if (m.kind == IntegratorKind::implicit_euler) m.implicit.restore_warm_start();
+    m.region.wake_around(woken, attempt + 1, cs, s.position, s.velocity);
   }
   if (!m.options.sleeping) return;
-  // Both thresholds on every free node (the net force so that a loaded body far from equilibrium
-  // never sleeps at a turning point where its velocity passes zero).
-  const bool quiet = max_force <= m.options.sleep_force && max_velocity <= m.options.sleep_velocity;
-  m.quiet_steps = quiet ? m.quiet_steps + 1 : 0;
-  if (m.quiet_steps >= m.options.sleep_steps) {
-    m.asleep = true;
-    for (auto& v : m.model.state.velocity) v.setZero();
-    m.implicit.reset_warm_start();
-  }
+  // Per node, both thresholds (the net force so that a loaded node far from equilibrium never
+  // sleeps at a turning point where its velocity passes zero).
+  m.region.settle(cs, s, m.loads, net_force, thresholds);
+  if (asleep()) m.implicit.reset_warm_start();
 }
 const StepStats& MassPointModel::last_step_stats() const { return impl_->stats; }
 
@@ -183,7 +224,7 @@ void MassPointModel::move_node(int node, const Eigen::Vector3d& position,
                                const Eigen::Vector3d& velocity) {
   NodeState& s = impl_->model.state;
   if (s.fixed.at(node)) return;
-  impl_->wake();
+  impl_->wake_node(node);
   s.position[node] = position;
   s.velocity[node] = velocity;
 }

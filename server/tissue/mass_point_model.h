@@ -57,9 +57,13 @@ class MassPointModel {
   // Advance by dt [s]: one step of the chosen integrator (Verlet may be called with a smaller dt).
   void step(double dt);
   const StepStats& last_step_stats() const;
-  // Sleeping (ImplicitSolverOptions::sleeping): true while the model is at rest and step() is a
-  // no-op. Load changes and move_node wake it; wake() forces it (e.g. after editing state).
+  // Sleeping (ImplicitSolverOptions::sleeping; per node, active_region.h): asleep() is true while
+  // every free node sleeps and step() is a no-op. A load change beyond sleep_force on a node and
+  // move_node wake that node, the wake front its neighbours; set_gravity, set_solver_options and
+  // wake() wake every node (e.g. after editing state).
   bool asleep() const;
+  bool asleep(int node) const;
+  int awake_node_count() const;  // free nodes integrated by the next step
   void wake();
 
   // Kinematic override (contact-surface deformation): put a node at `position` at rest

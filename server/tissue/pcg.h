@@ -7,8 +7,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <span>
 #include <vector>
+
+#include "server/tissue/active_set.h"
 
 namespace hvss::tissue {
 
@@ -29,9 +32,13 @@ struct CgWorkspace {
 };
 
 namespace detail {
-inline double dot(std::span<const Eigen::Vector3d> a, std::span<const Eigen::Vector3d> b) {
+inline double dot(std::span<const Eigen::Vector3d> a, std::span<const Eigen::Vector3d> b,
+                  IndexList nodes) {
   double s = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) s += a[i].dot(b[i]);
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    const auto i = static_cast<std::size_t>(nodes[k]);
+    s += a[i].dot(b[i]);
+  }
   return s;
 }
 }  // namespace detail
@@ -41,53 +48,61 @@ inline double dot(std::span<const Eigen::Vector3d> a, std::span<const Eigen::Vec
 // the system, whose entries of b and x must be zero). Stops when |r| <= max(tolerance |b|,
 // absolute) or after max_iterations products. If |b| itself is within that (a scene at rest),
 // returns x = 0 without a product. If the initial guess is worse than zero (|r0| > |b|), starts
-// from zero instead.
+// from zero instead. The vector work visits only `nodes` (default all; region sleeping: the awake
+// nodes): b, x and every product and preconditioned vector must be zero elsewhere.
 template <class Apply, class Precondition>
 CgResult solve_pcg(Apply&& apply, Precondition&& precondition, std::span<const Eigen::Vector3d> b,
                    std::span<Eigen::Vector3d> x, double tolerance, int max_iterations,
-                   CgWorkspace& ws, double absolute = 0) {
+                   CgWorkspace& ws, double absolute = 0,
+                   std::optional<IndexList> visit = std::nullopt) {
   const std::size_t n = b.size();
+  const IndexList nodes = visit.value_or(IndexList::all(n));
   ws.resize(n);
+  // apply() reads p everywhere: outside `nodes` it must be zero (the set changes between solves).
+  ws.p.assign(n, Eigen::Vector3d::Zero());
   CgResult result;
-  const double b_norm = std::sqrt(detail::dot(b, b));
+  const double b_norm = std::sqrt(detail::dot(b, b, nodes));
   const double target = std::max(tolerance * b_norm, absolute);
   if (b_norm == 0 || b_norm <= target) {
-    for (auto& xi : x) xi.setZero();
+    for (std::size_t k = 0; k < nodes.size(); ++k) x[static_cast<std::size_t>(nodes[k])].setZero();
     result.relative_residual = b_norm == 0 ? 0 : 1;
     return result;
   }
   apply(std::span<const Eigen::Vector3d>(x.data(), n), std::span<Eigen::Vector3d>(ws.q));
-  for (std::size_t i = 0; i < n; ++i) ws.r[i] = b[i] - ws.q[i];
-  double r_norm = std::sqrt(detail::dot(ws.r, ws.r));
+  auto each = [&](auto&& body) {
+    for (std::size_t k = 0; k < nodes.size(); ++k) body(static_cast<std::size_t>(nodes[k]));
+  };
+  each([&](std::size_t i) { ws.r[i] = b[i] - ws.q[i]; });
+  double r_norm = std::sqrt(detail::dot(ws.r, ws.r, nodes));
   if (r_norm > b_norm) {
-    for (std::size_t i = 0; i < n; ++i) {
+    each([&](std::size_t i) {
       x[i].setZero();
       ws.r[i] = b[i];
-    }
+    });
     r_norm = b_norm;
   }
   precondition(std::span<const Eigen::Vector3d>(ws.r), std::span<Eigen::Vector3d>(ws.z));
-  ws.p = ws.z;
-  double rz = detail::dot(ws.r, ws.z);
+  each([&](std::size_t i) { ws.p[i] = ws.z[i]; });
+  double rz = detail::dot(ws.r, ws.z, nodes);
   int it = 0;
   while (r_norm > target && it < max_iterations) {
     apply(std::span<const Eigen::Vector3d>(ws.p), std::span<Eigen::Vector3d>(ws.q));
     ++it;
-    const double pq = detail::dot(ws.p, ws.q);
+    const double pq = detail::dot(ws.p, ws.q, nodes);
     if (!(pq > 0)) break;  // lost positive definiteness (or NaN): keep the current iterate
     const double alpha = rz / pq;
     double rr = 0;
-    for (std::size_t i = 0; i < n; ++i) {
+    each([&](std::size_t i) {
       x[i] += alpha * ws.p[i];
       ws.r[i] -= alpha * ws.q[i];
       rr += ws.r[i].squaredNorm();
-    }
+    });
     precondition(std::span<const Eigen::Vector3d>(ws.r), std::span<Eigen::Vector3d>(ws.z));
-    const double rz_new = detail::dot(ws.r, ws.z);
+    const double rz_new = detail::dot(ws.r, ws.z, nodes);
     r_norm = std::sqrt(rr);
     const double beta = rz_new / rz;
     rz = rz_new;
-    for (std::size_t i = 0; i < n; ++i) ws.p[i] = ws.z[i] + beta * ws.p[i];
+    each([&](std::size_t i) { ws.p[i] = ws.z[i] + beta * ws.p[i]; });
   }
   result.iterations = it;
   result.relative_residual = r_norm / b_norm;

@@ -37,13 +37,14 @@ struct ImplicitSolverOptions {
   // CG exact; it only costs iterations).
   int coarse_refresh_steps = 25;
 
-  // Sleeping (MassPointModel::step): once every free node has had |v| <= sleep_velocity and
-  // |net force| <= sleep_force for sleep_steps consecutive steps, the model is put at rest
-  // (velocities zeroed) and step() does nothing until something wakes it: a changed external
-  // force or gravity, move_node, or new solver options. Bodies tied by bindings form one island,
-  // so the whole model sleeps or wakes together (region sleeping: docs/PERFORMANCE_TISSUE.md).
-  // The state frozen differs from the unfrozen run by at most ~ sleep_force / k_node in position
-  // plus what sleep_velocity would still have moved (both ~nm at these defaults).
+  // Region sleeping (active_region.h), per node: a free node that has had |v| <= sleep_velocity
+  // and |net force| <= sleep_force for sleep_steps consecutive steps is put at rest and held
+  // still (a Dirichlet node of the solve) until something wakes it: its net force above
+  // 2 sleep_force (the wake front: a neighbour moved), a load change beyond sleep_force on it,
+  // move_node, or (every node) gravity or new solver options. When every node sleeps, step()
+  // returns at once. An asleep node carries at most 2 sleep_force unbalanced, a position error
+  // ~ 2 sleep_force / k_node, plus what sleep_velocity would still have moved (~nm at these
+  // defaults; docs/PERFORMANCE_TISSUE.md measures the force error on the kidney scene).
   bool sleeping = true;
   double sleep_velocity = 1e-6;  // [m/s]
   double sleep_force = 1e-6;     // [N]
@@ -54,7 +55,9 @@ struct StepStats {
   int cg_iterations = 0;  // 0 for Verlet
   double cg_relative_residual = 0;
   bool cg_converged = true;
-  bool asleep = false;  // the step was skipped: the model sleeps
+  bool asleep = false;    // the step was skipped: the model sleeps
+  int awake_nodes = 0;    // free nodes the step integrated (region sleeping)
+  int sleep_retries = 0;  // times the step was redone with a wider awake region (active_region.h)
 };
 
 }  // namespace hvss::tissue

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include <span>
 #include <vector>
 
 #include "server/tissue/constraint_set.h"
@@ -18,13 +19,15 @@ namespace hvss::tissue {
 class VerletIntegrator {
  public:
   void step(const ConstraintSet& cs, NodeState& s, const Loads& loads, double dt);
-  // Of the last step, over free nodes: largest net force at its start, velocity at its end.
-  double max_net_force() const { return max_net_force_; }
-  double max_velocity() const { return max_velocity_; }
+  // The nodes of `active` only, its frozen nodes held still (region sleeping, active_region.h).
+  void step(const ConstraintSet& cs, NodeState& s, const Loads& loads, double dt,
+            const ActiveSet& active);
+  // Of the last step, per integrated node: the net force at its start [N] (the sleeping test).
+  std::span<const Eigen::Vector3d> net_force() const { return net_force_; }
 
  private:
-  double max_net_force_ = 0, max_velocity_ = 0;
-  std::vector<Eigen::Vector3d> force_, external_;  // scratch, kept to avoid allocation per step
+  // scratch, kept to avoid allocation per step
+  std::vector<Eigen::Vector3d> force_, external_, net_force_;
 };
 
 }  // namespace hvss::tissue

@@ -1,7 +1,7 @@
 # tests/unit/tissue: the mass-point tissue model (server/tissue).
 hvss_add_test(NAME tissue_test
   SOURCES constraint_test.cc model_test.cc integrator_test.cc calibration_test.cc
-    solver_test.cc preconditioner_test.cc corotational_test.cc
+    solver_test.cc preconditioner_test.cc corotational_test.cc region_sleeping_test.cc
   LIBS hvss_tissue
   LABELS unit)
 
