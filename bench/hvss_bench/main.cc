@@ -3,9 +3,12 @@
 //   latency  issue #5: the closed loop under one-way delay x jitter x loss, three client strategies
 //   hertz    issue #6: sphere pressed into a block, force-depth per tissue model against Hertz
 //   stability issue #6: where each method fails (stiffness x time step x tool speed), Table I
+//   sleep    issue #6: region sleeping's step time against the disturbed region, and its force
+//   error
 
 #include "bench/hvss_bench/hertz.h"
 #include "bench/hvss_bench/latency_sweep.h"
+#include "bench/hvss_bench/sleep_region.h"
 #include "bench/hvss_bench/stability.h"
 #include "bench/hvss_bench/table3.h"
 #include "common/cli/command_line.h"
@@ -178,6 +181,24 @@ int main(int argc, char** argv) {
   stability->add_option("--csv", stability_csv, "Also write the runs as CSV to this file");
   stability->fallthrough();
 
+  hvss::bench::SleepOptions sl;
+  std::string sleep_csv;
+  auto* sleep = app.add_subcommand(
+      "sleep",
+      "Region sleeping: step time against the disturbed region (Hertz block, tools of "
+      "growing radius) and the force error it costs (also on the kidney scene)");
+  sleep->add_option("--radii", sl.radii, "Tool radii on the block, m")
+      ->check(CLI::Range(1e-4, 0.04))
+      ->capture_default_str();
+  sleep->add_option("--depth-ratio", sl.depth_ratio, "Press depth / tool radius")
+      ->check(CLI::Range(0.001, 0.5))
+      ->capture_default_str();
+  sleep->add_flag("!--no-kidney", sl.kidney, "Skip the kidney scene");
+  sleep->add_flag("!--no-block", sl.block, "Skip the Hertz block");
+  sleep->add_flag("--json", json, "Print one JSON object {\"runs\":[...]}");
+  sleep->add_option("--csv", sleep_csv, "Also write the runs as CSV to this file");
+  sleep->fallthrough();
+
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   try {
     if (*table3) {
@@ -223,6 +244,13 @@ int main(int argc, char** argv) {
       if (!stability_csv.empty()) hvss::bench::write_stability_csv(stability_csv, runs);
       std::cout << (json ? hvss::bench::to_json(runs).dump() + "\n"
                          : hvss::bench::format_stability(runs));
+    }
+    if (*sleep) {
+      const auto runs = hvss::bench::run_sleep_bench(hvss::scene::load_scene(hertz_scene),
+                                                     hvss::scene::load_scene(scene_file), sl);
+      if (!sleep_csv.empty()) hvss::bench::write_sleep_csv(sleep_csv, runs);
+      std::cout << (json ? hvss::bench::to_json(runs).dump() + "\n"
+                         : hvss::bench::format_sleep(runs));
     }
     return 0;
   } catch (const std::exception& e) {

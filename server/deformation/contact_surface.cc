@@ -13,15 +13,11 @@ namespace hvss::deformation {
 
 namespace {
 
-// Every surface of the table. Not only those the frame's contacts name: after the tool has moved
-// away (no contact at the preprocessing) the compressed tissue can still spring back into it during
-// the sub-steps. The scene restricts no tool pairs (CollisionWorld::set_tool_pairs is unused), so
-// every surface can touch the tool.
+// Every surface the tool can touch (the scene's tool.touches; default all). Not only those the
+// frame's contacts name: after the tool has moved away (no contact at the preprocessing) the
+// compressed tissue can still spring back into it during the sub-steps.
 std::vector<int> all_surfaces(const ContactFrame& frame) {
-  std::vector<int> out;
-  if (frame.surfaces == nullptr) return out;
-  for (int s = 0; s < static_cast<int>(frame.surfaces->size()); ++s) out.push_back(s);
-  return out;
+  return frame.surfaces == nullptr ? std::vector<int>{} : scene::tool_surfaces(*frame.surfaces);
 }
 
 // Global node ranges [first, last) of the bodies of those surfaces, interior nodes included (a
@@ -30,7 +26,9 @@ std::vector<std::pair<int, int>> tool_bodies(const ContactFrame& frame,
                                              const tissue::MassPointModel& model) {
   std::vector<int> bodies;
   if (frame.surfaces == nullptr) return {};
-  for (const auto& s : *frame.surfaces) bodies.push_back(s.body);
+  for (const auto& s : *frame.surfaces) {
+    if (s.tool_contact) bodies.push_back(s.body);
+  }
   std::sort(bodies.begin(), bodies.end());
   bodies.erase(std::unique(bodies.begin(), bodies.end()), bodies.end());
   std::vector<std::pair<int, int>> out;

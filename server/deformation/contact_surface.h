@@ -113,7 +113,8 @@ struct ContactResolution {
 
 // Deepest penetration into the tool sphere of any node of the tissue bodies (node_depth) and of any
 // face of the tissue surfaces (face_depth), at the model's positions; negative when clear (-R when
-// nothing is within the sphere's reach). All surfaces of frame.surfaces count, in contact or not.
+// nothing is within the sphere's reach). Every surface of frame.surfaces the tool can touch
+// (tool_contact) counts, in contact or not.
 struct ToolPenetration {
   double node_depth = 0;
   double face_depth = 0;

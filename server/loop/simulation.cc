@@ -86,8 +86,11 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
   for (Tool& tool : tools_) {
     if (tool.present) tool.deformation->after_tissue_step(tool.frame, tissue_.model);
   }
+  // Refit only what a tool can touch (the scene's tool.touches: nothing else is ever queried).
   for (int s = 0; s < static_cast<int>(tissue_.surfaces.size()); ++s) {
-    tissue_.world.update(s, tissue_.model.positions());
+    if (tissue_.surfaces[static_cast<std::size_t>(s)].tool_contact) {
+      tissue_.world.update(s, tissue_.model.positions());
+    }
   }
 
   ++steps_;

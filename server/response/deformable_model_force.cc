@@ -20,12 +20,10 @@ Eigen::Vector3d DeformableModelForce::tool_force(const deformation::ContactFrame
     }
   };
   for (const auto& c : frame.contacts) add((*frame.surfaces)[c.surface].triangles[c.triangle]);
-  // Every surface can touch the tool (the scene restricts no tool pairs).
-  std::vector<int> surfaces(frame.surfaces->size());
-  std::iota(surfaces.begin(), surfaces.end(), 0);
-  for (const auto& face :
-       deformation::overlapping_faces(*frame.surfaces, surfaces, model.positions(),
-                                      frame.tool_centre, frame.tool_radius + kAreaBand)) {
+  // Every surface the tool can touch (the scene's tool.touches).
+  for (const auto& face : deformation::overlapping_faces(
+           *frame.surfaces, scene::tool_surfaces(*frame.surfaces), model.positions(),
+           frame.tool_centre, frame.tool_radius + kAreaBand)) {
     add(face.nodes);
   }
   if (area_.empty()) return Eigen::Vector3d::Zero();

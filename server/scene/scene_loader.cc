@@ -71,6 +71,7 @@ class Validator {
     }
     if (!s.has_tool()) fail("tool", "a scene needs a tool");
     tool(*s.mutable_tool(), names);
+    tool_pairs(s.tool(), names);
     methods(*s.mutable_methods());
     backtracking(*s.mutable_backtracking());
     timing(*s.mutable_timing());
@@ -97,6 +98,30 @@ class Validator {
     if (s.coarse_refresh_steps() < 1) {
       fail("solver.coarse_refresh_steps",
            "must be >= 1 (got " + std::to_string(s.coarse_refresh_steps()) + ")");
+    }
+    if (!s.has_sleeping()) s.set_sleeping(true);
+    if (!s.has_sleep_velocity_m_s()) s.set_sleep_velocity_m_s(1e-6);
+    positive(s.sleep_velocity_m_s(), "solver.sleep_velocity_m_s");
+    if (!s.has_sleep_force_n()) s.set_sleep_force_n(1e-6);
+    positive(s.sleep_force_n(), "solver.sleep_force_n");
+    if (!s.has_sleep_steps()) s.set_sleep_steps(10);
+    if (s.sleep_steps() < 1) {
+      fail("solver.sleep_steps", "must be >= 1 (got " + std::to_string(s.sleep_steps()) + ")");
+    }
+  }
+
+  // tool.touches: names of existing objects, each once.
+  void tool_pairs(const v1::Tool& t, const std::set<std::string>& names) const {
+    std::set<std::string> seen;
+    for (int i = 0; i < t.touches_size(); ++i) {
+      const std::string field = "tool.touches[" + std::to_string(i) + "]";
+      const std::string& name = t.touches(i);
+      if (!names.contains(name)) {
+        std::string known;
+        for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+        fail(field, "no object named '" + name + "' (objects: " + known + ")");
+      }
+      if (!seen.insert(name).second) fail(field, "'" + name + "' is named twice");
     }
   }
 

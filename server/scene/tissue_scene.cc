@@ -1,5 +1,7 @@
 #include "server/scene/tissue_scene.h"
 
+#include <algorithm>
+
 #include "server/scene/binding_finder.h"
 #include "server/scene/scene_error.h"
 
@@ -103,10 +105,19 @@ TissueScene build_tissue_scene(const v1::Scene& scene, const SceneMeshes& meshes
   }
   if (given.has_coarse_rotations()) solver.coarse_rotations = given.coarse_rotations();
   if (given.has_coarse_refresh_steps()) solver.coarse_refresh_steps = given.coarse_refresh_steps();
+  if (given.has_sleeping()) solver.sleeping = given.sleeping();
+  if (given.has_sleep_velocity_m_s()) solver.sleep_velocity = given.sleep_velocity_m_s();
+  if (given.has_sleep_force_n()) solver.sleep_force = given.sleep_force_n();
+  if (given.has_sleep_steps()) solver.sleep_steps = given.sleep_steps();
   out.model.set_solver_options(solver);
 
+  const auto& touches = scene.tool().touches();
+  std::vector<int> tool_pairs;
   for (int i = 0; i < scene.objects_size(); ++i) {
-    TissueSurface surface{scene.objects(i).name(), i, meshes.objects[i].surface.triangles};
+    const bool touchable = touches.empty() || std::find(touches.begin(), touches.end(),
+                                                        scene.objects(i).name()) != touches.end();
+    TissueSurface surface{scene.objects(i).name(), i, meshes.objects[i].surface.triangles,
+                          touchable};
     const auto offset = static_cast<mesh::Index>(out.model.node_offset(i));
     for (auto& t : surface.triangles) {
       for (auto& v : t) v += offset;
@@ -115,8 +126,11 @@ TissueScene build_tissue_scene(const v1::Scene& scene, const SceneMeshes& meshes
     if (id != static_cast<int>(out.surfaces.size())) {
       throw std::logic_error("collision surface ids must be dense and in order");
     }
+    if (touchable) tool_pairs.push_back(id);
     out.surfaces.push_back(std::move(surface));
   }
+  // The pairs the scene says matter: the others are never tested (collision_world.h).
+  if (!touches.empty()) out.world.set_tool_pairs(tool_pairs);
 
   out.tool.radius = scene.tool().radius();
   out.tool.start = {scene.tool().start().x(), scene.tool().start().y(), scene.tool().start().z()};

@@ -82,4 +82,27 @@ TEST_F(KidneyScene, PressDeformsAndReleaseReturnsToRest) {
   EXPECT_LT(max_displacement(sim.tissue().model), 0.01 * peak_displacement);
 }
 
+// The scene says which collision pairs matter (tool.touches): an object it does not name is never
+// tested, so the tool passes through it; the named one is pressed as before.
+TEST_F(KidneyScene, OnlyTheToolPairsTheSceneNamesAreTested) {
+  auto run = [&](const std::string& touches) {
+    hvss::v1::Scene scene = scene_;
+    scene.mutable_tool()->add_touches(touches);
+    auto tissue = hvss::scene::build_tissue_scene(scene, hvss::scene::load_scene_meshes(scene));
+    EXPECT_EQ(tissue.surfaces[0].tool_contact, touches == "kidney");
+    EXPECT_EQ(tissue.surfaces[1].tool_contact, touches == "tumour");
+    const auto path = hvss::loop::press_tumour_path(tissue);
+    hvss::loop::Simulation sim(scene, std::move(tissue));
+    int contacts = 0;
+    while (sim.time() < 2.5) contacts += sim.step(path.position(sim.time() + sim.period())).contact;
+    return std::pair(contacts, max_displacement(sim.tissue().model));
+  };
+  const auto [kidney_contacts, kidney_moved] = run("kidney");  // the path presses the tumour only
+  EXPECT_EQ(kidney_contacts, 0);
+  EXPECT_EQ(kidney_moved, 0.0);
+  const auto [tumour_contacts, tumour_moved] = run("tumour");
+  EXPECT_GT(tumour_contacts, 50);
+  EXPECT_GT(tumour_moved, 1e-3);
+}
+
 }  // namespace

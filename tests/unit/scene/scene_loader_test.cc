@@ -143,6 +143,12 @@ TEST_F(SceneLoaderTest, OutOfRangeValues) {
                "solver.coarse_nodes_per_aggregate: must be >= 4");
   expect_error("timing {", "solver { coarse_refresh_steps: 0 }\n      timing {",
                "solver.coarse_refresh_steps: must be >= 1");
+  expect_error("timing {", "solver { sleep_force_n: 0 }\n      timing {",
+               "solver.sleep_force_n: must be > 0");
+  expect_error("timing {", "solver { sleep_velocity_m_s: -1 }\n      timing {",
+               "solver.sleep_velocity_m_s: must be > 0");
+  expect_error("timing {", "solver { sleep_steps: 0 }\n      timing {",
+               "solver.sleep_steps: must be >= 1");
 }
 
 TEST_F(SceneLoaderTest, InconsistentReferences) {
@@ -152,6 +158,10 @@ TEST_F(SceneLoaderTest, InconsistentReferences) {
   expect_error("name: \"tumour\"", "name: \"kidney\"", "objects[1].name: duplicate");
   expect_error("max { x: 1 y: 1 z: 1 }", "max { x: -1 y: 1 z: 1 }",
                "fixed_regions[0]: min must not exceed max");
+  expect_error("start { z: 0.05 }", "start { z: 0.05 } touches: \"kidney\" touches: \"liver\"",
+               "tool.touches[1]: no object named 'liver' (objects: kidney, tumour)");
+  expect_error("start { z: 0.05 }", "start { z: 0.05 } touches: \"tumour\" touches: \"tumour\"",
+               "tool.touches[1]: 'tumour' is named twice");
 }
 
 TEST_F(SceneLoaderTest, MissingPartsAreNamed) {
