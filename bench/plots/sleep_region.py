@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Chart of `hvss-bench sleep --csv FILE` (docs/RESULTS.md, "Region sleeping"): on the Hertz block,
 step time against the awake (disturbed) region per sleep setting, and the force error sleeping
 costs against the Eq. 2 smoothing level of issue #3.
