@@ -19,7 +19,7 @@
 // to the whole press (measured: 0.9 mm on a 40 mm block). MassPointModel::step therefore redoes
 // a step whose front is not quiet with the front woken and widened by rings that grow on each
 // retry (wake_around), an active-set iteration like a contact solver's: the kept step has a quiet
-// front (or the retry cap was reached, and the next step continues).
+// front, or every node awake when five widenings were not enough.
 //
 // What sleeping costs in accuracy: an asleep node carries an unbalanced force of at most
 // 2 sleep_force, i.e. a static position error ~ 2 sleep_force / k_node, and its motion below
