@@ -89,40 +89,13 @@ void ConstraintSet::add_force_of(ConstraintFamily family, int index,
                                  std::span<const Eigen::Vector3d> x,
                                  std::span<const Eigen::Vector3d> v, std::span<Eigen::Vector3d> f,
                                  double sign) const {
-  const auto i = static_cast<std::size_t>(index);
-  switch (family) {
-    case ConstraintFamily::distance:
-      add_force(distance[i], x, v, f, sign);
-      return;
-    case ConstraintFamily::area:
-      add_force(area[i], x, v, f, sign);
-      return;
-    case ConstraintFamily::volume:
-      add_force(volume[i], x, v, f, sign);
-      return;
-    case ConstraintFamily::binding:
-      add_force(bindings[i], x, v, f, sign);
-      return;
-    case ConstraintFamily::corotational:
-      add_force(corotational[i], x, v, f, sign);
-      return;
-  }
+  visit_family(family, [&](const auto& cs) {
+    add_force(cs[static_cast<std::size_t>(index)], x, v, f, sign);
+  });
 }
 
 std::size_t ConstraintSet::family_size(ConstraintFamily family) const {
-  switch (family) {
-    case ConstraintFamily::distance:
-      return distance.size();
-    case ConstraintFamily::area:
-      return area.size();
-    case ConstraintFamily::volume:
-      return volume.size();
-    case ConstraintFamily::binding:
-      return bindings.size();
-    case ConstraintFamily::corotational:
-      return corotational.size();
-  }
-  return 0;
+  return visit_family(family, [](const auto& cs) { return cs.size(); });
 }
 
 ActiveSet ConstraintSet::everything(std::span<const std::uint8_t> fixed) const {

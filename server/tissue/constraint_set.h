@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "server/tissue/active_set.h"
@@ -51,28 +52,35 @@ struct ConstraintSet {
   // Every constraint and every node, with `fixed` as the Dirichlet mask (no region sleeping).
   ActiveSet everything(std::span<const std::uint8_t> fixed) const;
   std::size_t family_size(ConstraintFamily family) const;
+  // fn(the constraint vector of one family).
+  template <class Fn>
+  decltype(auto) visit_family(ConstraintFamily family, Fn&& fn) const {
+    switch (family) {
+      case ConstraintFamily::distance:
+        return fn(distance);
+      case ConstraintFamily::area:
+        return fn(area);
+      case ConstraintFamily::volume:
+        return fn(volume);
+      case ConstraintFamily::binding:
+        return fn(bindings);
+      case ConstraintFamily::corotational:
+        break;
+    }
+    return fn(corotational);
+  }
   // Calls visit(node) for each node of one constraint.
   template <class Visit>
   void for_each_node(ConstraintFamily family, int index, Visit&& visit) const {
-    const auto i = static_cast<std::size_t>(index);
-    switch (family) {
-      case ConstraintFamily::distance:
-        for (auto n : distance[i].nodes) visit(n);
-        return;
-      case ConstraintFamily::area:
-        for (auto n : area[i].nodes) visit(n);
-        return;
-      case ConstraintFamily::volume:
-        for (auto n : volume[i].nodes) visit(n);
-        return;
-      case ConstraintFamily::binding:
-        visit(bindings[i].node);
-        for (auto n : bindings[i].tet) visit(n);
-        return;
-      case ConstraintFamily::corotational:
-        for (auto n : corotational[i].nodes) visit(n);
-        return;
-    }
+    visit_family(family, [&](const auto& family_constraints) {
+      const auto& c = family_constraints[static_cast<std::size_t>(index)];
+      if constexpr (std::is_same_v<std::decay_t<decltype(c)>, BindingSpring>) {
+        visit(c.node);
+        for (auto n : c.tet) visit(n);
+      } else {
+        for (auto n : c.nodes) visit(n);
+      }
+    });
   }
 
   double energy(std::span<const Eigen::Vector3d> x) const;
