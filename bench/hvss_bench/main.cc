@@ -6,12 +6,15 @@
 //   reference issue #6: the kidney scene's converged reference (finest mesh, smallest dt)
 //   pareto   issue #6: speed against accuracy over methods x tier x mesh x backtracking x rate
 //   scaling  issue #6: step time against mesh size, tissue and collision apart
+//   sleep    issue #6: region sleeping's step time against the disturbed region, and its force
+//            error
 
 #include "bench/hvss_bench/hertz.h"
 #include "bench/hvss_bench/latency_sweep.h"
 #include "bench/hvss_bench/pareto.h"
 #include "bench/hvss_bench/reference.h"
 #include "bench/hvss_bench/scaling.h"
+#include "bench/hvss_bench/sleep_region.h"
 #include "bench/hvss_bench/stability.h"
 #include "bench/hvss_bench/table3.h"
 #include "common/cli/command_line.h"
@@ -184,9 +187,9 @@ int main(int argc, char** argv) {
   stability->add_option("--csv", stability_csv, "Also write the runs as CSV to this file");
   stability->fallthrough();
 
-  const hvss::bench::Subcommand experiments[] = {hvss::bench::add_reference_command(app),
-                                                 hvss::bench::add_pareto_command(app),
-                                                 hvss::bench::add_scaling_command(app)};
+  const hvss::bench::Subcommand experiments[] = {
+      hvss::bench::add_reference_command(app), hvss::bench::add_pareto_command(app),
+      hvss::bench::add_scaling_command(app), hvss::bench::add_sleep_command(app)};
 
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   try {
