@@ -68,6 +68,7 @@ servo::ServoConfig servo_config(Strategy s, const LatencyOptions& o, double serv
   if (o.model_fade_ticks > 0) c.model_fade_ticks = o.model_fade_ticks;
   if (o.common_force_follow_s >= 0) c.common_force_follow_s = o.common_force_follow_s;
   c.limit_rendered_stiffness = o.limit_rendered_stiffness;
+  if (o.common_force_hysteresis >= 1) c.common_force.mode_hysteresis = o.common_force_hysteresis;
   switch (s) {
     case Strategy::naive:
       // Hold the last response force: the paper's response-force path with a one-tick "ramp",

@@ -52,9 +52,10 @@ struct LatencyOptions {
   double duration_s = 0;  // how long it runs (s); 0: to the end of the path
   bool map = true;        // the client's map step (Eq. 1 corrected), as hvss-client runs it
   std::uint64_t seed = 1;
-  double loss_burst_messages = 4;     // mean length of a Gilbert-Elliott loss burst (messages)
-  int model_fade_ticks = 0;           // the local model's cross-fade; 0: the client's default
-  double common_force_follow_s = -1;  // the map's commonForce follower; < 0: the client's default
+  double loss_burst_messages = 4;      // mean length of a Gilbert-Elliott loss burst (messages)
+  int model_fade_ticks = 0;            // the local model's cross-fade; 0: the client's default
+  double common_force_follow_s = -1;   // the map's commonForce follower; < 0: the client's default
+  double common_force_hysteresis = 0;  // the estimator's mode hysteresis; < 1: the client's default
   bool limit_rendered_stiffness = true;      // client/render/stiffness_limit.h (as the client does)
   std::string stiffness_source = "bounded";  // server/network/feedback_model.h StiffnessSource
   bool keep_trace = false;  // keep the per-tick servo rows and per-step server rows

@@ -98,6 +98,11 @@ int main(int argc, char** argv) {
                    "default, 0: none)")
       ->check(CLI::Range(-1.0, 10.0))
       ->capture_default_str();
+  latency
+      ->add_option("--common-force-hysteresis", lat.common_force_hysteresis,
+                   "Mode hysteresis of the commonForce estimate (>= 1; 0: the client's default)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
   latency->add_option("--stiffness", lat.stiffness_source, "Local model stiffness source")
       ->check(CLI::IsMember({"method", "secant", "bounded"}))
       ->capture_default_str();

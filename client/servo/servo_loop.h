@@ -65,7 +65,10 @@ struct ServoConfig {
   bool map_enabled = true;  // false: forces go to the device unscaled (already in device range)
   haptics::ForceMapConfig map;
   bool adaptive_common_force = true;
-  haptics::CommonForceEstimatorConfig common_force;
+  // Mode hysteresis 1.5 (common_force_estimator.h): the held mode changes only when another bin
+  // outweighs it by half again. Without it the mode hopped between a press's and a stroke's hump
+  // (0.81 N -> 0.47 N in a 50-ms run): a 1.7x gain step the follower below only smooths.
+  haptics::CommonForceEstimatorConfig common_force{.mode_hysteresis = 1.5};
   // The map follows the estimate through a first-order lag in log c with this time constant
   // (s; 0: at once). The estimate jumps (fallback -> first estimate, mode hopping between
   // histogram bins) and the map's gain is 1/c: on the local-model path, which has no smoother, a

@@ -10,7 +10,8 @@ CommonForceEstimator::CommonForceEstimator(const CommonForceEstimatorConfig& con
   const auto ok = [](double x) { return std::isfinite(x) && x > 0.0; };
   if (!ok(config.min_force) || !ok(config.max_force) || config.max_force <= config.min_force ||
       !ok(config.time_constant) || !std::isfinite(config.min_contact_time) ||
-      config.min_contact_time < 0.0 || !ok(config.fallback)) {
+      config.min_contact_time < 0.0 || !ok(config.fallback) ||
+      !std::isfinite(config.mode_hysteresis) || config.mode_hysteresis < 1.0) {
     throw std::invalid_argument("CommonForceEstimator: invalid configuration");
   }
   log_min_ = std::log(config.min_force);
@@ -34,14 +35,16 @@ void CommonForceEstimator::add(double force_norm, double dt) noexcept {
   }
   weight_[bin_of(force_norm)] += dt;
   total_ = total_ * decay + dt;
-}
-
-double CommonForceEstimator::common_force() const noexcept {
-  if (total_ < config_.min_contact_time || total_ <= 0.0) return config_.fallback;
   int peak = 0;
   for (int i = 1; i < kBins; ++i) {
     if (weight_[i] > weight_[peak]) peak = i;  // ties: the lower (softer) force
   }
+  if (held_ < 0 || weight_[peak] > config_.mode_hysteresis * weight_[held_]) held_ = peak;
+}
+
+double CommonForceEstimator::common_force() const noexcept {
+  if (total_ < config_.min_contact_time || total_ <= 0.0) return config_.fallback;
+  const int peak = held_;  // total_ > 0: at least one sample, so held_ >= 0
   // Parabolic refinement through (peak-1, peak, peak+1); a missing neighbour counts as empty.
   const double left = peak > 0 ? weight_[peak - 1] : 0.0;
   const double right = peak + 1 < kBins ? weight_[peak + 1] : 0.0;
@@ -58,6 +61,7 @@ double CommonForceEstimator::common_force() const noexcept {
 void CommonForceEstimator::reset() noexcept {
   weight_.fill(0.0);
   total_ = 0.0;
+  held_ = -1;
 }
 
 }  // namespace hvss::haptics

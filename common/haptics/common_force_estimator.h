@@ -15,6 +15,15 @@
 // dt <= 0 are ignored. Until the histogram holds min_contact_time seconds of contact the estimate
 // is the fallback value.
 //
+// Hysteresis (mode_hysteresis = h >= 1): the reported mode is a HELD bin, which changes to the
+// heaviest bin only once that bin outweighs the held one by the factor h. With h = 1 this is the
+// plain mode. Why: a contact's |F| distribution is often two-humped (a press and a stroke), and
+// when the humps weigh about the same the plain mode hops between them on small perturbations
+// (docs/LATENCY.md: 0.81 N -> 0.47 N at 3.65 s of a 50-ms run while the 0-ms run stays at
+// 0.62 N); the map's gain is 1/c, so each hop is a gain step. A stationary distribution still
+// converges to its mode: any bin heavier than h times the held one takes over, so the held bin
+// is always within the factor h of the heaviest (and is the heaviest when it is unique by h).
+//
 // Per tick: add() is O(kBins) multiply-adds, noexcept, no allocation (fixed std::array), no
 // locks; the object is a plain copyable value.
 
@@ -30,6 +39,7 @@ struct CommonForceEstimatorConfig {
   double time_constant = 2.0;     // tau [s]: forgetting time, "the last tau seconds of contact"
   double min_contact_time = 0.1;  // [s] of (decayed) contact before the estimate is used
   double fallback = 1.0;          // [N] estimate before that (and after reset())
+  double mode_hysteresis = 1.0;   // h >= 1: the held mode bin changes when outweighed h times
 };
 
 class CommonForceEstimator {
@@ -47,6 +57,8 @@ class CommonForceEstimator {
   double common_force() const noexcept;
   // Decayed contact time the histogram holds [s] (at most about tau).
   double contact_time() const noexcept { return total_; }
+  // The held mode bin (-1: no contact sample yet).
+  int mode_bin() const noexcept { return held_; }
   void reset() noexcept;
 
  private:
@@ -57,6 +69,7 @@ class CommonForceEstimator {
   double bins_per_log_;  // kBins / (log max - log min)
   std::array<double, kBins> weight_{};
   double total_ = 0.0;
+  int held_ = -1;  // the reported mode bin (hysteresis); -1: none yet
 };
 
 }  // namespace hvss::haptics
