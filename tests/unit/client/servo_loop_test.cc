@@ -184,6 +184,56 @@ TEST(ServoLoop, NonFiniteFeedbackGivesZeroForceAtOnce) {
   EXPECT_EQ(loop.rejected_feedback(), 2u);
 }
 
+// The map's commonForce over a response force that alternates between two humps of about the
+// same weight (100 ms at 0.5 N, 110 ms at 0.8 N, response-force path, no smoother), one value
+// per tick.
+std::vector<double> common_force_over_two_humps(double hysteresis) {
+  auto device = held_at(0.0);
+  ServoConfig config;
+  config.use_local_model = false;
+  config.smooth_steps = 1;
+  config.common_force.mode_hysteresis = hysteresis;
+  ServoLoop loop(*device, config);
+  std::vector<double> c;
+  std::int64_t k = 0;
+  for (int block = 0; block < 30; ++block) {
+    Feedback fb;
+    fb.seq = static_cast<std::uint64_t>(block + 1);
+    fb.force = {0, block % 2 == 0 ? 0.5 : 0.8, 0};
+    loop.feedback_input().publish(fb);
+    for (int i = 0; i < (block % 2 == 0 ? 100 : 110); ++i, ++k) {
+      loop.tick(k * kTickNs);
+      c.push_back(loop.map().common_force());
+    }
+  }
+  return c;
+}
+
+double log_range(const std::vector<double>& c, std::size_t from) {
+  const auto [lo, hi] = std::minmax_element(c.begin() + static_cast<std::ptrdiff_t>(from), c.end());
+  return std::log(*hi / *lo);
+}
+
+TEST(ServoLoop, MapGainIsContinuousAndHoldsBetweenTwoForceHumps) {
+  const auto held = common_force_over_two_humps(ServoConfig{}.common_force.mode_hysteresis);
+  const auto plain = common_force_over_two_humps(1.0);  // negative control
+  // Continuous: the map's gain 1/c never steps. The follower (50 ms) moves ln c by at most
+  // 1 - exp(-1/50) of its distance to the estimate per tick; from the 1 N fallback to ~0.5 N that
+  // is under 1.5 % per tick, in both runs.
+  for (const auto& c : {held, plain}) {
+    double worst = 0;
+    for (std::size_t k = 1; k < c.size(); ++k)
+      worst = std::max(worst, std::abs(std::log(c[k] / c[k - 1])));
+    EXPECT_LT(worst, 0.015);
+  }
+  // Held: after the first second the estimate stays on one hump (within 10 %); the plain mode
+  // swings between them (0.5 N vs 0.8 N: ln 1.6 = 0.47) on every block.
+  EXPECT_LT(log_range(held, 1000), std::log(1.1));
+  EXPECT_GT(log_range(plain, 1000), std::log(1.3));
+  EXPECT_TRUE(std::abs(held.back() - 0.5) < 0.1 || std::abs(held.back() - 0.8) < 0.1)
+      << held.back();
+}
+
 TEST(ServoLoop, JumpInTheResponseForceIsSmoothedOverStepAmountTicks) {
   auto device = held_at(0.0);
   ServoConfig config;

@@ -79,6 +79,54 @@ TEST(CommonForceEstimator, ClampsToTheHistogramRangeAndAcceptsVectors) {
   EXPECT_NEAR(est.common_force(), 5.0, 0.5);
 }
 
+// Two humps of about the same weight: blocks of 100 ms at 0.5 N and 110 ms at 0.8 N (two bins
+// apart), so each new block tips the plain mode over to its own hump (docs/LATENCY.md: the mode
+// of a press and a stroke). Returns how often the estimate moved by more than 20 % in one sample
+// after the first second.
+int hops_between_two_humps(CommonForceEstimator& est) {
+  int hops = 0;
+  double last = est.common_force();
+  for (int block = 0; block < 40; ++block) {
+    const bool low = block % 2 == 0;
+    for (int i = 0; i < (low ? 100 : 110); ++i) {
+      est.add(low ? 0.5 : 0.8, kDt);
+      const double c = est.common_force();
+      if (block >= 10 && std::abs(std::log(c / last)) > std::log(1.2)) ++hops;
+      last = c;
+    }
+  }
+  return hops;
+}
+
+TEST(CommonForceEstimator, PlainModeHopsBetweenTwoEqualHumps) {
+  // Negative control for the hysteresis below: with h = 1 the estimate hops back and forth
+  // (14 times in the 30 blocks counted).
+  CommonForceEstimator est(CommonForceEstimatorConfig{.mode_hysteresis = 1.0});
+  EXPECT_GE(hops_between_two_humps(est), 10);
+}
+
+TEST(CommonForceEstimator, HysteresisHoldsTheModeBetweenTwoEqualHumps) {
+  CommonForceEstimator est(CommonForceEstimatorConfig{.mode_hysteresis = 1.5});
+  EXPECT_EQ(hops_between_two_humps(est), 0);
+  const double held = est.common_force();
+  EXPECT_TRUE(std::abs(held - 0.5) < 0.1 || std::abs(held - 0.8) < 0.1) << held;
+}
+
+TEST(CommonForceEstimator, HysteresisStillConvergesToTheMode) {
+  // The first samples (a rising press) make an early bin the held one; a stationary force that
+  // outweighs it takes over, and after the distribution moves the estimate follows it.
+  CommonForceEstimator est(CommonForceEstimatorConfig{.mode_hysteresis = 1.5});
+  for (int i = 0; i < 300; ++i) est.add(0.2 + 0.002 * i, kDt);  // ramp 0.2 -> 0.8 N
+  for (int i = 0; i < 2000; ++i) est.add(0.62, kDt);
+  EXPECT_NEAR(est.common_force(), 0.62, 0.62 * 0.15);
+  const int bin = est.mode_bin();
+  for (int i = 0; i < 6000; ++i) est.add(3.0, kDt);  // 3 tau at a new force
+  EXPECT_NEAR(est.common_force(), 3.0, 3.0 * 0.15);
+  EXPECT_GT(est.mode_bin(), bin);
+  est.reset();
+  EXPECT_EQ(est.mode_bin(), -1);
+}
+
 TEST(CommonForceEstimator, RejectsBadConfiguration) {
   EXPECT_THROW(CommonForceEstimator(CommonForceEstimatorConfig{.min_force = 0.0}),
                std::invalid_argument);
@@ -88,6 +136,10 @@ TEST(CommonForceEstimator, RejectsBadConfiguration) {
   EXPECT_THROW(CommonForceEstimator(CommonForceEstimatorConfig{.time_constant = -1.0}),
                std::invalid_argument);
   EXPECT_THROW(CommonForceEstimator(CommonForceEstimatorConfig{.fallback = 0.0}),
+               std::invalid_argument);
+  EXPECT_THROW(CommonForceEstimator(CommonForceEstimatorConfig{.mode_hysteresis = 0.9}),
+               std::invalid_argument);
+  EXPECT_THROW(CommonForceEstimator(CommonForceEstimatorConfig{.mode_hysteresis = NAN}),
                std::invalid_argument);
 }
 
