@@ -64,6 +64,26 @@ TEST_F(LatencyLoopTest, GuardedLocalModelIsStableAt200msWithJitterAndLoss) {
   EXPECT_GT(r.peak_force_n, 0.1);
 }
 
+// The floor at 50 ms with the sweep's 10 ms jitter, the whole path as the sweep runs it
+// (docs/LATENCY.md): force RMS error against the 0-ms run <= 10 % of that run's peak force, here
+// pinned with margin (0.077 measured). With the plain histogram mode (no hysteresis, the client
+// before this round) the commonForce estimate hopped from the press's hump to the stroke's at
+// 3.65 s, a 1.7x step of the map's gain, and the same run measured 0.103: the control shows the
+// pin can fail.
+TEST_F(LatencyLoopTest, GuardedLocalModelErrorAt50msWithJitterIsBelowTheFloor) {
+  const auto error = [&](double hysteresis) {
+    LatencyOptions o;  // the sweep's: whole path, seed 1
+    o.common_force_hysteresis = hysteresis;
+    const auto ref = run_latency_case(scene_, meshes_, {Strategy::local_model_guard, 0, 0, 0}, o);
+    const auto r =
+        run_latency_case(scene_, meshes_, {Strategy::local_model_guard, 0.05, 0.01, 0}, o);
+    EXPECT_TRUE(r.stable) << r.reason;
+    return rms_error_rel(r.device_force, ref.device_force);
+  };
+  EXPECT_LT(error(0), 0.09);     // the client's default
+  EXPECT_GT(error(1.0), 0.095);  // the plain mode (negative control)
+}
+
 // The naive strategy's failure point (the sweep's, without jitter): passive at 50 ms, net energy
 // generation from 100 ms. The energy comes back on the withdrawal, so these two runs go on to the
 // end of the path.
