@@ -18,22 +18,24 @@ cd "$(dirname "$0")/.."
 
 stages=${HVSS_TEST_STAGES:-release fuzz}
 timings=()
-stage() {  # stage NAME PRESET: configure, build and test one preset, timing build and test
-  local name=$1 preset=$2 t0 t1 t2
-  echo "== stage $name (preset $preset)"
+stage() {  # stage NAME PRESET [TEST_PRESET...]: configure and build PRESET, run its test presets
+  local name=$1 preset=$2 t0 t1 t2 tests
+  shift 2
+  tests=("${@:-$preset}")
+  echo "== stage $name (preset $preset, tests ${tests[*]})"
   t0=$SECONDS
   cmake --preset "$preset"
   cmake --build --preset "$preset"
   t1=$SECONDS
-  ctest --preset "$preset"
+  for t in "${tests[@]}"; do ctest --preset "$t"; done
   t2=$SECONDS
   timings+=("$name: build $((t1 - t0)) s, test $((t2 - t1)) s")
 }
 for s in $stages; do
   case $s in
     release) stage release default ;;
-    asan) stage asan asan ;;
-    tsan) stage tsan tsan ;;
+    asan) stage asan asan asan asan-session ;;
+    tsan) stage tsan tsan tsan tsan-session ;;
     fuzz) stage fuzz fuzz ;;
     *) echo "test.sh: unknown stage '$s' (release asan tsan fuzz)" >&2; exit 2 ;;
   esac
