@@ -1,7 +1,10 @@
 # hvss_add_test(NAME <target> SOURCES <files...> LIBS <libs...> LABELS <labels...>)
 # One GoogleTest executable; every test case is registered with CTest carrying the given labels
 # (unit, integration, stability, fuzz, faults, multiseat, security, hosts).
+# TIMEOUT (default 300 s) is multiplied by HVSS_TEST_TIMEOUT_SCALE, which the sanitizer presets
+# raise: the same computation runs 5-30x slower there (docs/RELIABILITY.md, Sanitizers).
 include(GoogleTest)
+set(HVSS_TEST_TIMEOUT_SCALE 1 CACHE STRING "Factor on every test's CTest timeout")
 function(hvss_add_test)
   cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   if(NOT T_LABELS)
@@ -10,6 +13,7 @@ function(hvss_add_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  math(EXPR T_TIMEOUT "${T_TIMEOUT} * ${HVSS_TEST_TIMEOUT_SCALE}")
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${T_NAME} PRIVATE ${CMAKE_SOURCE_DIR})  # tests/support/*.h

@@ -4,6 +4,7 @@
 
 #include "common/transport/clock.h"
 #include "common/transport/dds_entity.h"
+#include "common/transport/dds_handoff.h"
 #include "common/transport/delayed_delivery.h"
 #include "hvss_envelope.h"
 
@@ -116,6 +117,7 @@ struct RawReader::Impl {
   // Cyclone's listener thread; arg is this Impl, which outlives the reader entity.
   static void on_data_available(dds_entity_t rd, void* arg) {
     auto* self = static_cast<Impl*>(arg);
+    handoff_received(self);  // built on the constructing thread (see dds_handoff.h)
     constexpr int kBatch = 16;
     void* samples[kBatch];
     dds_sample_info_t infos[kBatch];
@@ -138,6 +140,7 @@ struct RawReader::Impl {
       dds_return_loan(rd, samples, n);
       if (n < kBatch) break;
     }
+    handoff_sent(self);  // to the next call, and to the destructor after dds_delete
   }
 };
 
@@ -154,6 +157,7 @@ RawReader::RawReader(const Participant& participant, Kind kind, Handler handler)
           return true;
         });
   }
+  handoff_sent(impl_.get());  // to the listener calls on Cyclone's threads
   dds_listener_t* listener = dds_create_listener(impl_.get());
   dds_lset_data_available(listener, &Impl::on_data_available);
   dds_qos_t* qos = detail::make_qos(kind, options.ignore_own_samples);
@@ -166,7 +170,9 @@ RawReader::RawReader(const Participant& participant, Kind kind, Handler handler)
 }
 
 RawReader::~RawReader() {
-  if (impl_) impl_->reader.reset();
+  if (!impl_) return;
+  impl_->reader.reset();  // waits for a listener call in progress
+  handoff_received(impl_.get());
 }
 
 Kind RawReader::kind() const { return impl_->kind; }

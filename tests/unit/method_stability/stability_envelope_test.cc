@@ -29,16 +29,22 @@ hvss::v1::Scene scene() {
 }
 
 // Inside: the whole path (press, stroke, withdraw, settle) at the scene's settings; the contact
-// surface with the deformable-model force only on a 4 x softer tissue (see below).
-TEST(StabilityEnvelope, EveryMethodHasAStablePointOnTheWholePath) {
-  for (const char* m : {"penalty", "contact_surface", "insert_spring", "paper"}) {
-    auto c = method_case(m);
-    if (c.method == "contact_surface") c.stiffness_scale = 0.25;
-    const auto r = run_stability(scene(), c);
-    EXPECT_TRUE(r.stable) << m << ": " << r.reason << " at t=" << r.fail_time_s;
-    EXPECT_GT(r.peak_force_n, 0.02) << m << " never pressed";
-  }
+// surface with the deformable-model force only on a 4 x softer tissue (see below). One test per
+// method, so CTest runs them in parallel.
+class EveryMethod : public testing::TestWithParam<const char*> {};
+
+TEST_P(EveryMethod, HasAStablePointOnTheWholePath) {
+  const char* m = GetParam();
+  auto c = method_case(m);
+  if (c.method == "contact_surface") c.stiffness_scale = 0.25;
+  const auto r = run_stability(scene(), c);
+  EXPECT_TRUE(r.stable) << m << ": " << r.reason << " at t=" << r.fail_time_s;
+  EXPECT_GT(r.peak_force_n, 0.02) << m << " never pressed";
 }
+
+INSTANTIATE_TEST_SUITE_P(StabilityEnvelope, EveryMethod,
+                         testing::Values("penalty", "contact_surface", "insert_spring", "paper"),
+                         [](const auto& info) { return std::string(info.param); });
 
 // Outside: at the scene's tissue stiffness the contact surface with the deformable-model force is
 // stable while the tool presses and strokes, and chatters when it withdraws (the held patch lets
