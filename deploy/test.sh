@@ -4,19 +4,18 @@
 #   release  the whole suite, Release build (preset default)
 #   asan     the suite under AddressSanitizer + UndefinedBehaviorSanitizer, clang-14 (preset asan),
 #            without the real-time labels (integration, multiseat, faults, hosts, security: a
-#            21-27x slower server cannot keep 250 Hz; docs/RELIABILITY.md, Sanitizers)
-#   tsan     the threaded tests under ThreadSanitizer, clang-14 (preset tsan: the test
-#            executables its build preset lists; the rest is single-threaded)
+#            21-27x slower server cannot keep 250 Hz), plus SanitizedSession: one real server +
+#            client session on the 0.25x kidney (test preset asan-session)
+#   tsan     the threaded unit tests and SanitizedSession under ThreadSanitizer, clang-14
+#            (presets tsan, tsan-session; the build preset lists the executables it builds)
 #   fuzz     the libFuzzer targets (clang, preset fuzz), each for HVSS_FUZZ_SECONDS (60 s)
-# HVSS_TEST_STAGES selects stages. Default "release fuzz": the asan stage has been measured only on
-# a loaded machine (~16 min of build CPU, one third-party finding) and tsan not at all, so CI does
-# not depend on them yet; run them with
-#   HVSS_TEST_STAGES="release asan tsan fuzz" ./deploy/test.sh
+# HVSS_TEST_STAGES selects stages (default: all four, about an hour on 2 cores; e.g.
+#   HVSS_TEST_STAGES=release ./deploy/test.sh   for the Release suite alone).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./deploy/setup.sh
 
-stages=${HVSS_TEST_STAGES:-release fuzz}
+stages=${HVSS_TEST_STAGES:-release asan tsan fuzz}
 timings=()
 stage() {  # stage NAME PRESET [TEST_PRESET...]: configure and build PRESET, run its test presets
   local name=$1 preset=$2 t0 t1 t2 tests
