@@ -67,7 +67,8 @@ double varying_force(double t) {
 
 void BM_RealImplicitStep(benchmark::State& state) {
   const auto which = static_cast<Case>(state.range(0));
-  // variant 10 + w: the corotational FEM tier (every object) with warm-start order w.
+  // variant 10 + w: the corotational FEM tier (every object) with warm-start order w; 20 + w:
+  // the same preconditioned by a lagged sparse Cholesky factor (sparse_factor.h).
   const bool fem = state.range(1) >= 10;
   RealScene s =
       make_real_scene(IntegratorKind::implicit_euler, {}, 6,
@@ -75,6 +76,7 @@ void BM_RealImplicitStep(benchmark::State& state) {
   {  // variant: warm-start extrapolation order
     ImplicitSolverOptions o = s.model.solver_options();
     o.warm_start_order = static_cast<int>(state.range(1) % 10);
+    if (state.range(1) >= 20) o.preconditioner = ImplicitSolverOptions::Preconditioner::sparse_factor;
     s.model.set_solver_options(o);
   }
   double t = 0;
@@ -110,7 +112,7 @@ void BM_RealImplicitStep(benchmark::State& state) {
 // variant 0-2: mass points, warm-start order 0-2; 11: corotational FEM, order 1 (the default).
 BENCHMARK(BM_RealImplicitStep)
     ->ArgNames({"case", "variant"})  // case 0 rest, 1 held 0.1 N, 2 varying 0..0.1 N
-    ->ArgsProduct({{kRest, kHeld, kVarying}, {0, 1, 2, 11}})
+    ->ArgsProduct({{kRest, kHeld, kVarying}, {0, 1, 2, 11, 21}})
     ->Iterations(500)
     ->Unit(benchmark::kMicrosecond);
 

@@ -11,6 +11,7 @@ add_library(hvss_tissue STATIC
   material_calibration.cc
   model_builder.cc
   linearised_system.cc
+  sparse_factor.cc
   verlet_integrator.cc
 )
 target_include_directories(hvss_tissue PUBLIC ${PROJECT_SOURCE_DIR})

@@ -91,11 +91,25 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
     }
     ++solves_since_refresh_;
   }
+  const bool use_factor =
+      options_.preconditioner == ImplicitSolverOptions::Preconditioner::sparse_factor;
+  if (use_factor) {
+    if (!factor_ || generation != factored_generation_ ||
+        solves_since_factor_ >= options_.factor_refresh_steps) {
+      if (!factor_) factor_.emplace();
+      factor_->refresh(system_);
+      factored_generation_ = generation;
+      solves_since_factor_ = 0;
+    }
+    ++solves_since_factor_;
+  }
+  const bool factored = use_factor && factor_->ready();
   const auto inv_diag = system_.inverse_block_diagonal();
   const CgResult result =
       solve_pcg([&](std::span<const Eigen::Vector3d> p,
                     std::span<Eigen::Vector3d> y) { system_.apply(p, y); },
                 [&](std::span<const Eigen::Vector3d> r, std::span<Eigen::Vector3d> z) {
+                  if (factored) return factor_->apply(r, z, frozen);
                   for (std::size_t k = 0; k < nodes.size(); ++k) {
                     const auto i = static_cast<std::size_t>(nodes[k]);
                     z[i] = inv_diag[i] * r[i];

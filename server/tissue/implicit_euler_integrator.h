@@ -23,6 +23,7 @@
 #include "server/tissue/node_state.h"
 #include "server/tissue/pcg.h"
 #include "server/tissue/solver_options.h"
+#include "server/tissue/sparse_factor.h"
 
 namespace hvss::tissue {
 
@@ -32,6 +33,7 @@ class ImplicitEulerIntegrator {
   void set_options(const ImplicitSolverOptions& o) {
     options_ = o;
     coarse_.reset();
+    factor_.reset();
   }
   const ImplicitSolverOptions& options() const { return options_; }
 
@@ -63,6 +65,9 @@ class ImplicitEulerIntegrator {
   std::array<std::vector<Eigen::Vector3d>, 3> saved_;
   CgWorkspace ws_;
   std::optional<CoarseSpace> coarse_;
+  std::optional<SparseFactor> factor_;
+  std::uint64_t factored_generation_ = 0;  // of the active set the factor was made for
+  int solves_since_factor_ = 0;
   int solves_since_refresh_ = 0;
   std::uint64_t masked_generation_ = 0;  // of the active set the coarse mask was made for
   int awake_at_refresh_ = 0;

@@ -419,6 +419,71 @@ Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
   return out;
 }
 
+Eigen::SparseMatrix<double> LinearisedSystem::assembled() const {
+  const std::size_t n = mass_.size();
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(9 * (n + 16 * corotational_.size() + 4 * distance_.size() + 9 * area_.size() +
+                 16 * volume_.size()) +
+            3 * 25 * bindings_.size());
+  // Block (i, j) += b; frozen rows and columns are dropped (the filter of Baraff & Witkin).
+  auto add = [&](mesh::Index i, mesh::Index j, const Eigen::Matrix3d& b) {
+    if (fixed_[i] || fixed_[j]) return;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) t.emplace_back(3 * i + r, 3 * j + c, b(r, c));
+    }
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto k = static_cast<mesh::Index>(i);
+    if (!fixed_[i]) {
+      add(k, k, mass_[i] * Eigen::Matrix3d::Identity());
+      continue;
+    }
+    for (int r = 0; r < 3; ++r) t.emplace_back(3 * k + r, 3 * k + r, 1.0);
+  }
+  for (const ExternalStiffness& e : external_) add(e.node, e.node, e.stiffness);
+  for (const DistanceRow& r : distance_) {
+    const Eigen::Matrix3d b = (r.alpha - r.curvature) * r.n * r.n.transpose() +
+                              r.curvature * Eigen::Matrix3d::Identity();
+    add(r.i, r.i, b);
+    add(r.j, r.j, b);
+    add(r.i, r.j, -b);
+    add(r.j, r.i, -b);
+  }
+  auto rank_one = [&](const auto& nodes, const auto& g) {
+    for (std::size_t a = 0; a < nodes.size(); ++a) {
+      for (std::size_t b = 0; b < nodes.size(); ++b) add(nodes[a], nodes[b], g[a] * g[b].transpose());
+    }
+  };
+  for (const Row<3>& r : area_) rank_one(r.nodes, r.g);
+  for (const VolumeRow& r : volume_) {
+    rank_one(r.nodes,
+             std::array<Eigen::Vector3d, 4>{-(r.g[0] + r.g[1] + r.g[2]), r.g[0], r.g[1], r.g[2]});
+  }
+  for (const BindingRow& r : bindings_) {
+    for (int a = 0; a < 5; ++a) {
+      for (int b = 0; b < 5; ++b) {
+        add(r.nodes[a], r.nodes[b], (r.s * r.c[a] * r.c[b]) * Eigen::Matrix3d::Identity());
+      }
+    }
+  }
+  for (const CorotationalRow& r : corotational_) {
+    // Block (a, b) of the warped stiffness (corotational_tet.h): (c_a . c_b) I + c_b c_a^T +
+    // ratio c_a c_b^T.
+    const std::array<Eigen::Vector3d, 4> c{-(r.c[0] + r.c[1] + r.c[2]), r.c[0], r.c[1], r.c[2]};
+    for (int a = 0; a < 4; ++a) {
+      for (int b = 0; b < 4; ++b) {
+        const Eigen::Matrix3d k = c[a].dot(c[b]) * Eigen::Matrix3d::Identity() +
+                                  c[b] * c[a].transpose() + r.ratio * c[a] * c[b].transpose();
+        add(r.nodes[a], r.nodes[b], k);
+      }
+    }
+  }
+  const auto dofs = static_cast<Eigen::Index>(3 * n);
+  Eigen::SparseMatrix<double> out(dofs, dofs);
+  out.setFromTriplets(t.begin(), t.end());
+  return out;
+}
+
 void LinearisedSystem::gershgorin_rows(std::span<const double> w, std::span<double> row) const {
   for (std::size_t i = 0; i < row.size(); ++i) row[i] = mass_[i] * w[i] * w[i];
   for (const DistanceRow& r : distance_) {

@@ -22,6 +22,7 @@
 // iteration counts seen (docs/PERFORMANCE_TISSUE.md).
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 
 #include <array>
 #include <cstdint>
@@ -61,6 +62,11 @@ class LinearisedSystem {
 
   // y = A p; rows of frozen nodes are zero (p must be zero on them).
   void apply(std::span<const Eigen::Vector3d> p, std::span<Eigen::Vector3d> y) const;
+
+  // A assembled over the 3n dofs (node i's dofs 3i..3i+2), both triangles; a frozen node's rows
+  // and columns are zero except a unit diagonal, so the matrix is SPD and decoupled there (for a
+  // factor used as a preconditioner, sparse_factor.h). Its product equals apply() to round-off.
+  Eigen::SparseMatrix<double> assembled() const;
 
   // Inverse of each 3x3 diagonal block of A (zero for fixed nodes).
   std::span<const Eigen::Matrix3d> inverse_block_diagonal() const { return inv_diag_; }

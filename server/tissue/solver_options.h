@@ -29,13 +29,16 @@ struct ImplicitSolverOptions {
   // Preconditioner of the CG solve: block-Jacobi (the 3x3 diagonal blocks), or two-level
   // additive Schwarz = block-Jacobi + a coarse solve on the rigid motions of spatial aggregates
   // (coarse_space.h). Measured on the kidney (docs/PERFORMANCE_TISSUE.md).
-  enum class Preconditioner { block_jacobi, two_level };
+  // sparse_factor: a sparse Cholesky factor of the system of an earlier step (sparse_factor.h),
+  // refactored every factor_refresh_steps solves and whenever the active set changes.
+  enum class Preconditioner { block_jacobi, two_level, sparse_factor };
   Preconditioner preconditioner = Preconditioner::two_level;
   int coarse_nodes_per_aggregate = 100;
   bool coarse_rotations = true;  // 6 dofs per aggregate (3 without)
   // P^T A P is rebuilt and refactored every this many solves (a lagged SPD preconditioner keeps
   // CG exact; it only costs iterations).
   int coarse_refresh_steps = 25;
+  int factor_refresh_steps = 25;
 
   // Region sleeping (active_region.h), per node: a free node that has had |v| <= sleep_velocity
   // and |net force| <= sleep_force for sleep_steps consecutive steps is put at rest and held
