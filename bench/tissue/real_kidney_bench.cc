@@ -76,7 +76,8 @@ void BM_RealImplicitStep(benchmark::State& state) {
   {  // variant: warm-start extrapolation order
     ImplicitSolverOptions o = s.model.solver_options();
     o.warm_start_order = static_cast<int>(state.range(1) % 10);
-    if (state.range(1) >= 20) o.preconditioner = ImplicitSolverOptions::Preconditioner::sparse_factor;
+    if (state.range(1) >= 20)
+      o.preconditioner = ImplicitSolverOptions::Preconditioner::sparse_factor;
     s.model.set_solver_options(o);
   }
   double t = 0;

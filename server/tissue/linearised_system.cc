@@ -442,8 +442,8 @@ Eigen::SparseMatrix<double> LinearisedSystem::assembled() const {
   }
   for (const ExternalStiffness& e : external_) add(e.node, e.node, e.stiffness);
   for (const DistanceRow& r : distance_) {
-    const Eigen::Matrix3d b = (r.alpha - r.curvature) * r.n * r.n.transpose() +
-                              r.curvature * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d b =
+        (r.alpha - r.curvature) * r.n * r.n.transpose() + r.curvature * Eigen::Matrix3d::Identity();
     add(r.i, r.i, b);
     add(r.j, r.j, b);
     add(r.i, r.j, -b);
@@ -451,7 +451,8 @@ Eigen::SparseMatrix<double> LinearisedSystem::assembled() const {
   }
   auto rank_one = [&](const auto& nodes, const auto& g) {
     for (std::size_t a = 0; a < nodes.size(); ++a) {
-      for (std::size_t b = 0; b < nodes.size(); ++b) add(nodes[a], nodes[b], g[a] * g[b].transpose());
+      for (std::size_t b = 0; b < nodes.size(); ++b)
+        add(nodes[a], nodes[b], g[a] * g[b].transpose());
     }
   };
   for (const Row<3>& r : area_) rank_one(r.nodes, r.g);

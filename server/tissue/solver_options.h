@@ -30,7 +30,8 @@ struct ImplicitSolverOptions {
   // additive Schwarz = block-Jacobi + a coarse solve on the rigid motions of spatial aggregates
   // (coarse_space.h). Measured on the kidney (docs/PERFORMANCE_TISSUE.md).
   // sparse_factor: a sparse Cholesky factor of the system of an earlier step (sparse_factor.h),
-  // refactored every factor_refresh_steps solves and whenever the active set changes.
+  // refactored every factor_refresh_steps solves and whenever the active set changes (measured
+  // slower than two_level on the kidney: docs/PERFORMANCE_TISSUE.md, session 5).
   enum class Preconditioner { block_jacobi, two_level, sparse_factor };
   Preconditioner preconditioner = Preconditioner::two_level;
   int coarse_nodes_per_aggregate = 100;

@@ -14,6 +14,11 @@
 // Frozen nodes (fixed, asleep) have a unit diagonal in the factored matrix; apply() zeroes the
 // output on the nodes frozen now, z = Z A_f^-1 Z r (Z the projection on the awake nodes), which
 // is SPD on the awake subspace whatever mask the factor was built for.
+//
+// Measured on the kidney (docs/PERFORMANCE_TISSUE.md, session 5): the lagged factor leaves 0.6
+// CG iterations per step, but one apply costs ~20 matrix-free products and a refactorisation
+// ~120 ms, so the step is 1.6-1.8x slower than with the two-level preconditioner: an option, not
+// the default.
 
 #include <Eigen/Core>
 #include <Eigen/SparseCholesky>

@@ -30,14 +30,15 @@ BuiltModel bound_bar(TissueModelKind kind) {
       testing::box_body("bar", 8, 3, 3, {0.08, 0.03, 0.03}, testing::soft_material(0.01));
   bar.model = kind;
   bar.fixed_nodes = testing::nodes_with_x_below(bar.mesh, 1e-9);
-  BodySpec top = testing::box_body("top", 2, 2, 2, {0.02, 0.02, 0.02},
-                                   testing::soft_material(0.01), {0.05, 0.005, 0.02});
+  BodySpec top = testing::box_body("top", 2, 2, 2, {0.02, 0.02, 0.02}, testing::soft_material(0.01),
+                                   {0.05, 0.005, 0.02});
   std::vector<Binding> bindings;
   for (std::size_t i = 0; i < top.mesh.points.size(); ++i) {
     for (std::size_t t = 0; t < bar.mesh.tets.size(); ++t) {
       Eigen::Vector4d w;
       if (testing::barycentric(bar.mesh, static_cast<mesh::Index>(t), top.mesh.points[i], w)) {
-        bindings.push_back({1, static_cast<mesh::Index>(i), 0, static_cast<mesh::Index>(t), w, 200});
+        bindings.push_back(
+            {1, static_cast<mesh::Index>(i), 0, static_cast<mesh::Index>(t), w, 200});
         break;
       }
     }
