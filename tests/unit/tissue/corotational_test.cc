@@ -387,17 +387,7 @@ TEST(CorotationalTet, WorksInTheModelWithBindingsContactStiffnessSleepingAndBoth
     BodySpec top = testing::box_body("top", 2, 2, 2, {0.02, 0.02, 0.02},
                                      testing::soft_material(0.01), {0.05, 0.01, 0.03});
     // Bind the top block's nodes that lie inside the base (z <= 0.04) to the base's tetrahedra.
-    std::vector<Binding> bindings;
-    for (std::size_t i = 0; i < top.mesh.points.size(); ++i) {
-      for (std::size_t t = 0; t < base.mesh.tets.size(); ++t) {
-        Eigen::Vector4d w;
-        if (testing::barycentric(base.mesh, static_cast<mesh::Index>(t), top.mesh.points[i], w)) {
-          bindings.push_back(
-              {1, static_cast<mesh::Index>(i), 0, static_cast<mesh::Index>(t), w, 200});
-          break;
-        }
-      }
-    }
+    const std::vector<Binding> bindings = testing::bind_inside(base, 0, top, 1, 200);
     EXPECT_GT(bindings.size(), 0u);
     MassPointModel model({base, top}, bindings, IntegratorKind::implicit_euler);
     ImplicitSolverOptions o;

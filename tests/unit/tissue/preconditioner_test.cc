@@ -16,6 +16,7 @@
 #include "server/tissue/mass_point_model.h"
 #include "server/tissue/model_builder.h"
 #include "server/tissue/pcg.h"
+#include "tests/unit/tissue/tip_loaded_bar.h"
 #include "tests/unit/tissue/tissue_test_util.h"
 
 namespace hvss::tissue {
@@ -181,34 +182,18 @@ TEST(CoarseSpace, LaggedCoarseMatrixStillSolvesExactly) {
 // Whole model: the two-level default and block-Jacobi follow the same trajectory within the CG
 // tolerance's effect, and the two-level one needs fewer iterations in all.
 TEST(CoarseSpace, ModelRunsAgreeBetweenPreconditioners) {
-  auto run = [](ImplicitSolverOptions::Preconditioner pc, long* iterations) {
-    BodySpec b =
-        testing::box_body("bar", 16, 4, 4, {0.08, 0.02, 0.02}, testing::soft_material(0.01));
-    b.fixed_nodes = testing::nodes_with_x_below(b.mesh, 1e-9);
-    MassPointModel model({b}, {}, IntegratorKind::implicit_euler);
-    ImplicitSolverOptions o;
-    o.preconditioner = pc;
-    o.coarse_nodes_per_aggregate = 40;
-    model.set_solver_options(o);
-    int tip = 0;
-    for (int i = 0; i < model.node_count(); ++i) {
-      if (model.positions()[i].x() > model.positions()[tip].x()) tip = i;
-    }
-    *iterations = 0;
-    for (int k = 0; k < 150; ++k) {
-      model.set_external_force(tip, {0, 0, -0.02 * std::min(1.0, k / 50.0)});
-      model.step(kDt);
-      *iterations += model.last_step_stats().cg_iterations;
-    }
-    return std::vector<Eigen::Vector3d>(model.positions().begin(), model.positions().end());
-  };
   long it_jacobi = 0, it_two = 0;
-  const auto xj = run(ImplicitSolverOptions::Preconditioner::block_jacobi, &it_jacobi);
-  const auto xt = run(ImplicitSolverOptions::Preconditioner::two_level, &it_two);
+  bool finite = true;
+  const auto xj = testing::run_tip_loaded_bar(TissueModelKind::mass_point,
+                                              ImplicitSolverOptions::Preconditioner::block_jacobi,
+                                              &it_jacobi, &finite);
+  const auto xt = testing::run_tip_loaded_bar(TissueModelKind::mass_point,
+                                              ImplicitSolverOptions::Preconditioner::two_level,
+                                              &it_two, &finite);
+  EXPECT_TRUE(finite);
   double diff = 0, displacement = 0;
   for (std::size_t i = 0; i < xj.size(); ++i) diff = std::max(diff, (xj[i] - xt[i]).norm());
-  BodySpec ref =
-      testing::box_body("bar", 16, 4, 4, {0.08, 0.02, 0.02}, testing::soft_material(0.01));
+  const BodySpec ref = testing::tip_loaded_bar_body(TissueModelKind::mass_point);
   for (std::size_t i = 0; i < xj.size(); ++i) {
     displacement = std::max(displacement, (xj[i] - ref.mesh.points[i]).norm());
   }

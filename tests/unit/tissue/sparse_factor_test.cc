@@ -16,6 +16,7 @@
 #include "server/tissue/model_builder.h"
 #include "server/tissue/pcg.h"
 #include "server/tissue/sparse_factor.h"
+#include "tests/unit/tissue/tip_loaded_bar.h"
 #include "tests/unit/tissue/tissue_test_util.h"
 
 namespace hvss::tissue {
@@ -32,17 +33,7 @@ BuiltModel bound_bar(TissueModelKind kind) {
   bar.fixed_nodes = testing::nodes_with_x_below(bar.mesh, 1e-9);
   BodySpec top = testing::box_body("top", 2, 2, 2, {0.02, 0.02, 0.02}, testing::soft_material(0.01),
                                    {0.05, 0.005, 0.02});
-  std::vector<Binding> bindings;
-  for (std::size_t i = 0; i < top.mesh.points.size(); ++i) {
-    for (std::size_t t = 0; t < bar.mesh.tets.size(); ++t) {
-      Eigen::Vector4d w;
-      if (testing::barycentric(bar.mesh, static_cast<mesh::Index>(t), top.mesh.points[i], w)) {
-        bindings.push_back(
-            {1, static_cast<mesh::Index>(i), 0, static_cast<mesh::Index>(t), w, 200});
-        break;
-      }
-    }
-  }
+  const std::vector<Binding> bindings = testing::bind_inside(bar, 0, top, 1, 200);
   EXPECT_GT(bindings.size(), 0u);
   const std::vector<BodySpec> bodies{bar, top};
   return build_model(bodies, bindings);
@@ -218,34 +209,15 @@ TEST(SparseFactor, LaggedFactorStillSolvesExactlyInFewerIterations) {
 // factor-preconditioned run follows the two-level run within the CG tolerance's effect and needs
 // fewer CG iterations.
 TEST(SparseFactor, ModelRunsAgreeWithTheTwoLevelPreconditioner) {
-  auto run = [](ImplicitSolverOptions::Preconditioner pc, long* iterations) {
-    BodySpec b =
-        testing::box_body("bar", 16, 4, 4, {0.08, 0.02, 0.02}, testing::soft_material(0.01));
-    b.model = TissueModelKind::corotational_fem;
-    b.fixed_nodes = testing::nodes_with_x_below(b.mesh, 1e-9);
-    MassPointModel model({b}, {}, IntegratorKind::implicit_euler);
-    ImplicitSolverOptions o;
-    o.preconditioner = pc;
-    o.coarse_nodes_per_aggregate = 40;
-    model.set_solver_options(o);
-    int tip = 0;
-    for (int i = 0; i < model.node_count(); ++i) {
-      if (model.positions()[i].x() > model.positions()[tip].x()) tip = i;
-    }
-    *iterations = 0;
-    for (int k = 0; k < 150; ++k) {
-      model.set_external_force(tip, {0, 0, -0.02 * std::min(1.0, k / 50.0)});
-      model.step(kDt);
-      EXPECT_TRUE(model.finite());
-      *iterations += model.last_step_stats().cg_iterations;
-    }
-    return std::vector<Eigen::Vector3d>(model.positions().begin(), model.positions().end());
-  };
+  const auto fem = TissueModelKind::corotational_fem;
   long it_two = 0, it_factor = 0;
-  const auto xt = run(ImplicitSolverOptions::Preconditioner::two_level, &it_two);
-  const auto xf = run(ImplicitSolverOptions::Preconditioner::sparse_factor, &it_factor);
-  BodySpec ref =
-      testing::box_body("bar", 16, 4, 4, {0.08, 0.02, 0.02}, testing::soft_material(0.01));
+  bool finite = true;
+  const auto xt = testing::run_tip_loaded_bar(fem, ImplicitSolverOptions::Preconditioner::two_level,
+                                              &it_two, &finite);
+  const auto xf = testing::run_tip_loaded_bar(
+      fem, ImplicitSolverOptions::Preconditioner::sparse_factor, &it_factor, &finite);
+  EXPECT_TRUE(finite);
+  const BodySpec ref = testing::tip_loaded_bar_body(fem);
   double diff = 0, displacement = 0;
   for (std::size_t i = 0; i < xt.size(); ++i) {
     diff = std::max(diff, (xt[i] - xf[i]).norm());

@@ -56,4 +56,22 @@ inline bool barycentric(const mesh::TetMesh& m, mesh::Index t, const Eigen::Vect
   return w.minCoeff() >= -1e-9;
 }
 
+// Bindings of every node of body `from` that lies inside a tetrahedron of body `to` (body
+// indices in the model), to the first such tetrahedron, with the given stiffness [N/m].
+inline std::vector<Binding> bind_inside(const BodySpec& to, int to_index, const BodySpec& from,
+                                        int from_index, double stiffness) {
+  std::vector<Binding> out;
+  for (std::size_t i = 0; i < from.mesh.points.size(); ++i) {
+    for (std::size_t t = 0; t < to.mesh.tets.size(); ++t) {
+      Eigen::Vector4d w;
+      if (barycentric(to.mesh, static_cast<mesh::Index>(t), from.mesh.points[i], w)) {
+        out.push_back({from_index, static_cast<mesh::Index>(i), to_index,
+                       static_cast<mesh::Index>(t), w, stiffness});
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace hvss::tissue::testing
