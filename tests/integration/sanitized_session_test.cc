@@ -13,7 +13,11 @@
 // DDS safety: CYCLONEDDS_URI is removed from the children's environment, so they use the
 // programs' embedded loopback-only configuration (common/transport/dds_config.h).
 
+#include "bench/hvss_bench/scene_variant.h"
+#include "server/scene/scene_loader.h"
 #include "tests/support/child_process.h"
+
+#include <google/protobuf/text_format.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -35,32 +39,19 @@ namespace fs = std::filesystem;
 using hvss::testing::Child;
 using hvss::testing::exits_with;
 using hvss::testing::read_json;
-using hvss::testing::read_text;
 using namespace std::chrono_literals;
 
 const fs::path kSceneDir = fs::path(HVSS_SOURCE_DIR) / "scenes";
 
-// The paper's scene with every mesh at its 0.25x resolution (the convention of hvss-bench pareto:
-// NAME.msh -> NAME_0.25x.msh), mesh paths made absolute so the copy can live in the test's folder.
+// The paper's scene at its 0.25x resolution (hvss-bench's scene variant: NAME.msh ->
+// NAME_0.25x.msh, mesh paths absolute), as a scene file the programs can read.
 std::string quarter_resolution_scene() {
-  const auto quoted = [](const fs::path& p) {
-    std::string q = "\"";
-    q += p.string();
-    q += '"';
-    return q;
-  };
-  std::string text = read_text(kSceneDir / "kidney_tumor.pbtxt");
-  for (const std::string name : {"kidney", "tumour"}) {
-    const std::string from = quoted(fs::path("meshes") / (name + ".msh"));
-    const auto at = text.find(from);
-    if (at == std::string::npos) return "";
-    text.replace(at, from.size(), quoted(kSceneDir / "meshes" / (name + "_0.25x.msh")));
-  }
-  // Every other mesh (the tool's) keeps its file, by its absolute path.
-  std::string mesh_dir = "\"";
-  mesh_dir += (kSceneDir / "meshes").string();
-  mesh_dir += '/';
-  return std::regex_replace(text, std::regex("\"meshes/"), mesh_dir);
+  hvss::bench::SceneVariant v;
+  v.resolution = "0.25x";
+  const auto scene =
+      hvss::bench::apply_variant(hvss::scene::load_scene(kSceneDir / "kidney_tumor.pbtxt"), v);
+  std::string text;
+  return google::protobuf::TextFormat::PrintToString(scene, &text) ? text : "";
 }
 
 // The first line of a sanitizer's report in `log`, or "" if there is none.
@@ -77,7 +68,7 @@ TEST(SanitizedSession, ServerAndClientStayCorrectAtWhateverRateTheBuildAllows) {
   const fs::path dir = fs::temp_directory_path() / ("hvss_sanitized_" + std::to_string(getpid()));
   fs::create_directories(dir);
   const std::string scene_text = quarter_resolution_scene();
-  ASSERT_FALSE(scene_text.empty()) << "kidney_tumor.pbtxt no longer names meshes/kidney.msh";
+  ASSERT_FALSE(scene_text.empty());
   const fs::path scene = dir / "kidney_tumor_0.25x.pbtxt";
   std::ofstream(scene) << scene_text;
   const std::string domain = std::to_string(1 + getpid() % 200);
