@@ -15,12 +15,25 @@ endif()
 option(HVSS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HVSS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(HVSS_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+# The tissue step is scalar 3x3 algebra per element; FMA and AVX2 (-march=native) make it ~12 %
+# cheaper (docs/PERFORMANCE_TISSUE.md, session 6). Off for binaries that must run on
+# another machine than the one that builds them (deploy/container).
+option(HVSS_NATIVE_ARCH "Compile for the building machine's CPU (-march=native)" ON)
 option(HVSS_FUZZ "Build the libFuzzer targets of tests/fuzz and only what they need (clang; preset fuzz)" OFF)
 
 # Executables land in <build>/bin so every preset has the same layout.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 add_compile_options(-Wall -Wextra)
+# Eigen aligns fixed-size types (Quaterniond, Matrix4d) to the widest SIMD register it is compiled
+# for, so AVX code and the SSE2 build of Debian's libfcl would disagree on the layout of the types
+# they share. Eigen's documented remedy: cap the alignment at SSE2's 16 bytes everywhere.
+add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16)
+if(HVSS_NATIVE_ARCH)
+  # Without AVX-512: GCC 12 warns (-Wmaybe-uninitialized) inside its own AVX-512 intrinsics as
+  # Eigen uses them, and the tissue step gains nothing from 512-bit registers (3-vectors).
+  add_compile_options(-march=native -mno-avx512f)
+endif()
 if(HVSS_WARNINGS_AS_ERRORS)
   add_compile_options(-Werror)
 endif()

@@ -1,5 +1,6 @@
 #include "bench/hvss_bench/sleep_region.h"
 
+#include "bench/hvss_bench/haptic_replay.h"
 #include "common/haptics/force_variance.h"
 #include "common/stats/percentile.h"
 #include "common/stats/thread_cpu_time.h"
@@ -9,6 +10,7 @@
 #include "server/scene/scene_loader.h"
 #include "server/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
+#include "server/tissue/solver_options.h"
 
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
@@ -25,7 +27,7 @@ namespace {
 
 struct Trace {
   std::vector<Eigen::Vector3d> force;
-  std::vector<double> step_us;
+  std::vector<double> time, step_us;
   std::vector<int> awake;
   std::vector<char> contact;
   int retries = 0, nodes = 0;
@@ -37,6 +39,11 @@ void apply(const SleepSetting& s, v1::Scene& scene) {
   solver.set_sleeping(s.sleeping);
   solver.set_sleep_velocity_m_s(s.velocity);
   solver.set_sleep_force_n(s.force);
+  if (s.cg_tolerance_scale != 1) {
+    const double base = solver.has_cg_tolerance() ? solver.cg_tolerance()
+                                                  : tissue::ImplicitSolverOptions{}.cg_tolerance;
+    solver.set_cg_tolerance(base * s.cg_tolerance_scale);
+  }
 }
 
 // Press to depth d below the block's top (z = 0) and back, at x = y = 0.
@@ -65,6 +72,7 @@ Trace run(const v1::Scene& scene, const loop::Trajectory* fixed_path) {
     t.awake.push_back(st.asleep ? 0 : st.awake_nodes);
     t.retries += st.sleep_retries > 0 ? 1 : 0;
     t.force.push_back(r.force);
+    t.time.push_back(r.time);
     t.contact.push_back(r.contact ? 1 : 0);
     if (!r.finite) throw std::runtime_error("hvss-bench sleep: the tissue state is not finite");
   }
@@ -78,6 +86,12 @@ double eq2_z(const std::vector<Eigen::Vector3d>& f, int ticks_per_step) {
   std::vector<Eigen::Vector3d> replay;
   for (const auto& x : f) replay.insert(replay.end(), ticks_per_step, x);
   return haptics::force_variance(replay).z();
+}
+
+// The device force of a run after the 1 kHz replay with map + smooth (haptic_replay.h).
+std::vector<Eigen::Vector3d> device_force(const Trace& t) {
+  const double period = t.time.empty() ? 0 : t.time.front();
+  return replay_at_haptic_rate(t.time, t.force, period, t.sim_s, {}).smoothed;
 }
 
 SleepRunResult summarise(const std::string& scene, const std::string& setting, double radius,
@@ -111,6 +125,11 @@ SleepRunResult summarise(const std::string& scene, const std::string& setting, d
   out.force_error_rms =
       std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(1, error.size())));
   out.error_eq2_z = eq2_z(error, ticks_per_step);
+  const auto device = device_force(t), device_off = device_force(off);
+  std::vector<Eigen::Vector3d> device_error(device.size());
+  for (std::size_t i = 0; i < device.size(); ++i) device_error[i] = device[i] - device_off[i];
+  out.error_eq2_z_smoothed = haptics::force_variance(device_error).z();
+  out.smoothing_level_z = haptics::force_variance(device_off).z();
   out.retries = t.retries;
   return out;
 }
@@ -133,7 +152,7 @@ std::vector<SleepRunResult> run_sleep_bench(const v1::Scene& block_scene,
       apply(s, scene);
       spdlog::info("sleep bench: {} r={} mm, {}", name, radius * 1e3, s.name);
       const Trace t = run(scene, path);
-      if (!s.sleeping) off = t;
+      if (&s == &options.settings.front()) off = t;  // the reference: sleeping off
       out.push_back(summarise(name, s.name, radius, t, off, ticks));
     }
   };
@@ -158,13 +177,13 @@ void write_sleep_csv(const std::string& file, const std::vector<SleepRunResult>&
   if (!out) throw std::runtime_error("cannot write " + file);
   out << "scene,setting,tool_radius_m,free_nodes,awake_mean,awake_max,step_us_median,step_us_p99,"
          "cpu_s,realtime_factor,peak_force_n,force_error_max_n,force_error_rms_n,error_eq2_z_n2,"
-         "retried_steps\n";
+         "error_eq2_z_smoothed_n2,smoothing_level_z_n2,retried_steps\n";
   for (const auto& r : runs) {
     out << r.scene << ',' << r.setting << ',' << r.tool_radius << ',' << r.nodes << ','
         << r.awake_mean << ',' << r.awake_max << ',' << r.step_us_median << ',' << r.step_us_p99
         << ',' << r.cpu_s << ',' << r.realtime_factor << ',' << r.peak_force << ','
-        << r.force_error_max << ',' << r.force_error_rms << ',' << r.error_eq2_z << ',' << r.retries
-        << '\n';
+        << r.force_error_max << ',' << r.force_error_rms << ',' << r.error_eq2_z << ','
+        << r.error_eq2_z_smoothed << ',' << r.smoothing_level_z << ',' << r.retries << '\n';
   }
 }
 
@@ -185,6 +204,8 @@ nlohmann::json to_json(const std::vector<SleepRunResult>& runs) {
                    {"force_error_max_n", r.force_error_max},
                    {"force_error_rms_n", r.force_error_rms},
                    {"error_eq2_z_n2", r.error_eq2_z},
+                   {"error_eq2_z_smoothed_n2", r.error_eq2_z_smoothed},
+                   {"smoothing_level_z_n2", r.smoothing_level_z},
                    {"retried_steps", r.retries}});
   }
   return {{"runs", out}};
@@ -192,14 +213,16 @@ nlohmann::json to_json(const std::vector<SleepRunResult>& runs) {
 
 std::string format_sleep(const std::vector<SleepRunResult>& runs) {
   std::ostringstream s;
-  s << "scene         setting  r(mm)  awake/free     step med/p99 (us)   RT    max|dF| (N)  "
-       "Eq.2 dFz (N^2)\n";
+  s << "scene         setting    r(mm)  awake/free     step med/p99 (us)   RT    max|dF| (N)  "
+       "Eq.2 dFz (N^2)  after map+smooth / level (N^2)\n";
   for (const auto& r : runs) {
     char line[256];
     std::snprintf(
-        line, sizeof line, "%-13s %-8s %5.1f  %5.0f/%-6d  %9.0f / %-9.0f %5.2f  %10.2e  %10.2e\n",
+        line, sizeof line,
+        "%-13s %-10s %5.1f  %5.0f/%-6d  %9.0f / %-9.0f %5.2f  %10.2e  %10.2e     %10.2e / %.2e\n",
         r.scene.c_str(), r.setting.c_str(), r.tool_radius * 1e3, r.awake_mean, r.nodes,
-        r.step_us_median, r.step_us_p99, r.realtime_factor, r.force_error_max, r.error_eq2_z);
+        r.step_us_median, r.step_us_p99, r.realtime_factor, r.force_error_max, r.error_eq2_z,
+        r.error_eq2_z_smoothed, r.smoothing_level_z);
     s << line;
   }
   return s.str();

@@ -8,10 +8,15 @@
 //   so the disturbed region grows with r: step time (thread CPU) against the awake nodes;
 // - the kidney scene on its press_tumour path (the paper's methods): the scene's real-time factor
 //   and the tool force.
-// The force error is the tool force with sleeping minus without, step by step; it is held
-// against the Eq. 2 smoothing level of issue #3 (docs/RESULTS.md, Table III, "insert spring +
-// map + smooth": 8.9e-8 / 1.6e-8 / 4.0e-7 N^2 per axis) by computing Eq. 2
-// (common/haptics/force_variance.h) of the error on the same 1 kHz zero-order-hold replay.
+// The force error is the tool force with sleeping minus without, step by step. It is held against
+// the Eq. 2 smoothing level of issue #3 (docs/RESULTS.md, Table III, "insert spring + map +
+// smooth": Eq. 2, common/haptics/force_variance.h, of the device force after map + smooth) like
+// for like: the error the device receives, i.e. the difference of the two runs' forces after the
+// same 1 kHz replay with map + smooth (haptic_replay.h), against that level measured on the
+// reference run itself. Eq. 2 of the raw error on the zero-order-hold replay is reported too.
+// The setting "perturbed" (sleeping off, the CG tolerance 1 % tighter) is the control: how far
+// any perturbation of the solve moves the paper's path-sensitive methods (springs slip and
+// re-insert), so that sleeping's share of the error can be told from the scene's own.
 
 #include "bench/hvss_bench/subcommand.h"
 #include "hvss/v1/scene.pb.h"
@@ -27,6 +32,7 @@ struct SleepSetting {
   std::string name;  // "off", "default", "loose", ...
   bool sleeping = true;
   double velocity = 1e-6, force = 1e-6;  // thresholds [m/s], [N]
+  double cg_tolerance_scale = 1;         // times the scene's CG tolerance
 };
 
 struct SleepRunResult {
@@ -39,15 +45,20 @@ struct SleepRunResult {
   double peak_force = 0;                       // N
   double force_error_max = 0;                  // max |F - F_off| [N]
   double force_error_rms = 0;
-  double error_eq2_z = 0;  // Eq. 2 of (F - F_off)_z on the 1 kHz replay [N^2]
-  int retries = 0;         // steps redone by the wake front's active-set iteration
+  double error_eq2_z = 0;  // Eq. 2 of (F - F_off)_z on the 1 kHz zero-order-hold replay [N^2]
+  // Eq. 2 (z) of the difference of the device forces after map + smooth, and of the reference
+  // run's own device force after map + smooth (the smoothing level) [N^2].
+  double error_eq2_z_smoothed = 0, smoothing_level_z = 0;
+  int retries = 0;  // steps redone by the wake front's active-set iteration
 };
 
 struct SleepOptions {
   std::vector<double> radii{0.0025, 0.005, 0.01, 0.02};
   double depth_ratio = 0.1;
-  std::vector<SleepSetting> settings{
-      {"off", false}, {"default", true, 1e-6, 1e-6}, {"loose", true, 1e-4, 1e-4}};
+  std::vector<SleepSetting> settings{{"off", false},
+                                     {"default", true, 1e-6, 1e-6},
+                                     {"loose", true, 1e-4, 1e-4},
+                                     {"perturbed", false, 1e-6, 1e-6, 0.99}};
   bool kidney = true, block = true;
 };
 

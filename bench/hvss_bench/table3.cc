@@ -1,9 +1,7 @@
 #include "bench/hvss_bench/table3.h"
 
+#include "bench/hvss_bench/haptic_replay.h"
 #include "bench/hvss_bench/scene_run.h"
-#include "common/haptics/common_force_estimator.h"
-#include "common/haptics/force_map.h"
-#include "common/haptics/force_smoother.h"
 #include "common/haptics/force_variance.h"
 #include "server/scene/method_names.h"
 
@@ -20,39 +18,16 @@ using Vec = Eigen::Vector3d;
 
 nlohmann::json to_json(const Vec& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
-// The three signals of one run as the device would see them at the haptic rate: the server's
-// force held between its steps (zero-order hold), then mapped (Eq. 1, corrected, commonForce
-// estimated online as the client does), then mapped + smoothed (Algorithm II, one increment per
-// tick, restarted at each server update).
-struct HapticSignals {
-  std::vector<Vec> raw, mapped, smoothed;
-};
-
-HapticSignals replay_at_haptic_rate(const SceneRun& run, const Table3Options& o) {
-  HapticSignals s;
-  haptics::CommonForceEstimator common;
-  haptics::ForceMap map(haptics::ForceMapConfig{.force_threshold = o.force_threshold});
-  haptics::ForceSmoother smoother(o.smooth_steps);
-  const double tick = 1.0 / o.haptic_rate_hz;
-  const double duration = static_cast<double>(run.steps.size()) * run.period;
-  std::size_t delivered = 0;  // server results the client has received so far
-  Vec mapped = Vec::Zero();
-  for (double t = tick; t <= duration + 1e-12; t += tick) {
-    // Results of the steps that ended by t have arrived (no network latency here).
-    while (delivered < run.steps.size() && run.steps[delivered].time <= t + 1e-12) {
-      const Vec& f = run.steps[delivered].force;
-      common.add(f, run.period);
-      map.set_common_force(common.common_force());
-      mapped = map.apply(f);
-      smoother.submit(mapped);
-      ++delivered;
-    }
-    const Vec raw = delivered > 0 ? run.steps[delivered - 1].force : Vec::Zero();
-    s.raw.push_back(raw);
-    s.mapped.push_back(mapped);
-    s.smoothed.push_back(smoother.tick());
+HapticSignals replay(const SceneRun& run, const Table3Options& o) {
+  std::vector<double> times;
+  std::vector<Vec> forces;
+  for (const auto& r : run.steps) {
+    times.push_back(r.time);
+    forces.push_back(r.force);
   }
-  return s;
+  return replay_at_haptic_rate(times, forces, run.period,
+                               static_cast<double>(run.steps.size()) * run.period,
+                               {o.haptic_rate_hz, o.force_threshold, o.smooth_steps});
 }
 
 nlohmann::json penetration(const SceneRun& run) {
@@ -84,7 +59,7 @@ nlohmann::json table3(const v1::Scene& scene, const Table3Options& o) {
     spdlog::info("table3: deformation {} with force {}", v1::DeformationMethod_Name(deformation),
                  name);
     const auto run = run_press_tumour(scene, deformation, force);
-    const auto s = replay_at_haptic_rate(run, o);
+    const auto s = replay(run, o);
     out["raw"][name] = to_json(haptics::force_variance(s.raw));
     out["mapped"][name] = to_json(haptics::force_variance(s.mapped));
     double peak = 0;

@@ -84,9 +84,20 @@ struct CorotationalTet {
     double energy;
   };
   Evaluation evaluate(std::span<const Eigen::Vector3d> x) const {
+    update_rotation(x);
+    return evaluate_rotated(x);
+  }
+  // The two halves of evaluate(): the polar rotation of F at x into the warm start, then
+  // everything else at that rotation. The linearisation runs the first over all elements before
+  // the second: one element's extraction is a long chain of dependent operations (two divisions
+  // and a square root), and a short loop of independent chains lets the processor overlap them.
+  void update_rotation(std::span<const Eigen::Vector3d> x) const {
+    extract_rotation(deformation_gradient(x), warm);
+  }
+  Evaluation evaluate_rotated(std::span<const Eigen::Vector3d> x) const {
     Evaluation e;
     const Eigen::Matrix3d f = deformation_gradient(x);
-    e.r = rotation(f);
+    e.r = warm.r;
     const Eigen::Matrix3d s = e.r.transpose() * f;
     // S is symmetric at the exact polar rotation; its symmetric part is the strain either way.
     const Eigen::Matrix3d eps = 0.5 * (s + s.transpose()) - Eigen::Matrix3d::Identity();

@@ -20,12 +20,16 @@ inline void add_outer_upper(Eigen::Matrix3d& m, const Eigen::Vector3d& g, double
   m(2, 2) += sg[2] * g[2];
 }
 
+// [[gnu::flatten]] on the per-step loops: GCC with AVX (HVSS_NATIVE_ARCH) left Eigen's 3-vector
+// "y += s * g" out of line, a call per node per constraint (9 % of a mass-point kidney step,
+// perf; docs/PERFORMANCE_TISSUE.md, session 6). Flattening inlines everything these loops call
+// whose body is visible (Eigen's kernels, the constraints' evaluate()).
 template <class Constraint, std::size_t N = Constraint::kNodes, class RowT>
-void linearise_family(std::span<const Constraint> cs, IndexList which,
-                      std::span<const Eigen::Vector3d> x, std::span<const Eigen::Vector3d> v,
-                      SystemCoefficients coef, std::span<Eigen::Vector3d> f,
-                      std::span<Eigen::Vector3d> kv, std::span<Eigen::Matrix3d> diag,
-                      std::vector<RowT>& rows) {
+[[gnu::flatten]] void linearise_family(std::span<const Constraint> cs, IndexList which,
+                                       std::span<const Eigen::Vector3d> x,
+                                       std::span<const Eigen::Vector3d> v, SystemCoefficients coef,
+                                       std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv,
+                                       std::span<Eigen::Matrix3d> diag, std::vector<RowT>& rows) {
   rows.resize(which.size());
   std::array<Eigen::Vector3d, N> g;
   const bool want_kv = !kv.empty();
@@ -59,11 +63,11 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
   linearise(cs, x, v, mass, cs.everything(fixed), coef, f, kv, external);
 }
 
-void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen::Vector3d> x,
-                                 std::span<const Eigen::Vector3d> v, std::span<const double> mass,
-                                 const ActiveSet& active, SystemCoefficients coef,
-                                 std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv,
-                                 std::span<const ExternalStiffness> external) {
+[[gnu::flatten]] void LinearisedSystem::linearise(
+    const ConstraintSet& cs, std::span<const Eigen::Vector3d> x, std::span<const Eigen::Vector3d> v,
+    std::span<const double> mass, const ActiveSet& active, SystemCoefficients coef,
+    std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv,
+    std::span<const ExternalStiffness> external) {
   const std::size_t n = x.size();
   mass_.resize(n);
   for (std::size_t i = 0; i < n; ++i) mass_[i] = coef.mass * mass[i];
@@ -141,8 +145,11 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
 
   corotational_.resize(active.corotational.size());
   for (std::size_t c = 0; c < active.corotational.size(); ++c) {
+    cs.corotational[static_cast<std::size_t>(active.corotational[c])].update_rotation(x);
+  }
+  for (std::size_t c = 0; c < active.corotational.size(); ++c) {
     const CorotationalTet& t = cs.corotational[static_cast<std::size_t>(active.corotational[c])];
-    const CorotationalTet::Evaluation e = t.evaluate(x);
+    const CorotationalTet::Evaluation e = t.evaluate_rotated(x);
     // K_w v / V0 (corotational_tet.h): the damping force and, for the right-hand side, K v.
     const Eigen::Matrix3d sv = t.warped_stress(e.c, v);
     const double scale = std::sqrt(t.volume * t.mu * (coef.damping * t.damping + coef.stiffness));
@@ -199,8 +206,8 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
   }
 }
 
-void LinearisedSystem::apply(std::span<const Eigen::Vector3d> p,
-                             std::span<Eigen::Vector3d> y) const {
+[[gnu::flatten]] void LinearisedSystem::apply(std::span<const Eigen::Vector3d> p,
+                                              std::span<Eigen::Vector3d> y) const {
   for (std::size_t i = 0; i < y.size(); ++i) y[i] = mass_[i] * p[i];
   for (const DistanceRow& r : distance_) {
     const Eigen::Vector3d dp = p[r.j] - p[r.i];

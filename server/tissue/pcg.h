@@ -50,11 +50,13 @@ inline double dot(std::span<const Eigen::Vector3d> a, std::span<const Eigen::Vec
 // returns x = 0 without a product. If the initial guess is worse than zero (|r0| > |b|), starts
 // from zero instead. The vector work visits only `nodes` (default all; region sleeping: the awake
 // nodes): b, x and every product and preconditioned vector must be zero elsewhere.
+// Flattened like the linearisation (linearised_system.cc): the vector loops inline Eigen's kernels.
 template <class Apply, class Precondition>
-CgResult solve_pcg(Apply&& apply, Precondition&& precondition, std::span<const Eigen::Vector3d> b,
-                   std::span<Eigen::Vector3d> x, double tolerance, int max_iterations,
-                   CgWorkspace& ws, double absolute = 0,
-                   std::optional<IndexList> visit = std::nullopt) {
+[[gnu::flatten]] CgResult solve_pcg(Apply&& apply, Precondition&& precondition,
+                                    std::span<const Eigen::Vector3d> b,
+                                    std::span<Eigen::Vector3d> x, double tolerance,
+                                    int max_iterations, CgWorkspace& ws, double absolute = 0,
+                                    std::optional<IndexList> visit = std::nullopt) {
   const std::size_t n = b.size();
   const IndexList nodes = visit.value_or(IndexList::all(n));
   ws.resize(n);
