@@ -31,7 +31,7 @@ struct Trace {
   std::vector<int> awake;
   std::vector<char> contact;
   int retries = 0, nodes = 0;
-  double cpu_s = 0, sim_s = 0;
+  double cpu_s = 0, sim_s = 0, period = 0;
 };
 
 void apply(const SleepSetting& s, v1::Scene& scene) {
@@ -62,6 +62,7 @@ Trace run(const v1::Scene& scene, const loop::Trajectory* fixed_path) {
   Trace t;
   for (int i = 0; i < tissue.model.node_count(); ++i) t.nodes += tissue.model.is_fixed(i) ? 0 : 1;
   loop::Simulation sim(scene, std::move(tissue));
+  t.period = sim.period();
   const long steps = std::lround(std::ceil(path.duration() / sim.period() - 1e-9));
   const double start = stats::thread_cpu_seconds();
   for (long i = 0; i < steps; ++i) {
@@ -90,8 +91,7 @@ double eq2_z(const std::vector<Eigen::Vector3d>& f, int ticks_per_step) {
 
 // The device force of a run after the 1 kHz replay with map + smooth (haptic_replay.h).
 std::vector<Eigen::Vector3d> device_force(const Trace& t) {
-  const double period = t.time.empty() ? 0 : t.time.front();
-  return replay_at_haptic_rate(t.time, t.force, period, t.sim_s, {}).smoothed;
+  return replay_at_haptic_rate(t.time, t.force, t.period, t.sim_s, {}).smoothed;
 }
 
 SleepRunResult summarise(const std::string& scene, const std::string& setting, double radius,

@@ -6,5 +6,9 @@ hvss_add_test(NAME haptics_test
     force_map_test.cc
     force_smoother_test.cc
     force_variance_test.cc
+    haptic_replay_test.cc
+    # The bench's replay (hvss-bench table3 and sleep measure on it), compiled in here so the
+    # test does not depend on HVSS_BUILD_BENCH.
+    ${PROJECT_SOURCE_DIR}/bench/hvss_bench/haptic_replay.cc
   LIBS hvss_haptics GTest::gmock
   LABELS unit)
