@@ -10,6 +10,7 @@ add_library(hvss_tissue STATIC
   mass_point_model.cc
   material_calibration.cc
   model_builder.cc
+  corotational_rows.cc
   linearised_system.cc
   sparse_factor.cc
   verlet_integrator.cc

@@ -143,42 +143,13 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
     }
   }
 
-  corotational_.resize(active.corotational.size());
+  // The rotation pass first: one element's polar extraction is a chain of dependent operations
+  // (two divisions, a square root), and a loop of only those lets the processor overlap
+  // elements; then everything else four elements at a time (corotational_rows.h).
   for (std::size_t c = 0; c < active.corotational.size(); ++c) {
     cs.corotational[static_cast<std::size_t>(active.corotational[c])].update_rotation(x);
   }
-  for (std::size_t c = 0; c < active.corotational.size(); ++c) {
-    const CorotationalTet& t = cs.corotational[static_cast<std::size_t>(active.corotational[c])];
-    const CorotationalTet::Evaluation e = t.evaluate_rotated(x);
-    // K_w v / V0 (corotational_tet.h): the damping force and, for the right-hand side, K v.
-    const Eigen::Matrix3d sv = t.warped_stress(e.c, v);
-    const double scale = std::sqrt(t.volume * t.mu * (coef.damping * t.damping + coef.stiffness));
-    CorotationalRow& row = corotational_[c];
-    row.nodes = t.nodes;
-    row.ratio = t.lambda / t.mu;
-    Eigen::Vector3d f0 = Eigen::Vector3d::Zero(), kv0 = Eigen::Vector3d::Zero(),
-                    c0 = Eigen::Vector3d::Zero();
-    for (int j = 0; j < 3; ++j) {
-      const mesh::Index i = t.nodes[j + 1];
-      const Eigen::Vector3d k = t.volume * (sv * e.c[j]);  // (K_w v)_j
-      const Eigen::Vector3d fj = -t.volume * (e.p * t.b[j]) - t.damping * k;
-      f[i] += fj;
-      f0 -= fj;
-      if (want_kv) {
-        kv[i] += k;
-        kv0 -= k;
-      }
-      row.c[j] = scale * e.c[j];
-      c0 -= row.c[j];
-      // Diagonal block |c|^2 I + (1 + ratio) c c^T (upper triangle).
-      add_outer_upper(inv_diag_[i], row.c[j], 1 + row.ratio);
-      inv_diag_[i].diagonal().array() += row.c[j].squaredNorm();
-    }
-    f[t.nodes[0]] += f0;
-    if (want_kv) kv[t.nodes[0]] += kv0;
-    add_outer_upper(inv_diag_[t.nodes[0]], c0, 1 + row.ratio);
-    inv_diag_[t.nodes[0]].diagonal().array() += c0.squaredNorm();
-  }
+  corotational_.linearise(cs.corotational, active.corotational, x, v, coef, f, kv, inv_diag_);
 
   external_.assign(external.begin(), external.end());
   for (ExternalStiffness& e : external_) {
@@ -239,38 +210,7 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
     d *= r.s;
     for (int a = 0; a < 5; ++a) y[r.nodes[a]] += r.c[a] * d;
   }
-  for (const CorotationalRow& r : corotational_) {
-    // H = sum_j (p_j - p_0) c_j^T, sigma = H + H^T + ratio tr(H) I (symmetric), o_j = sigma c_j.
-    // Written in scalars: 54 multiply-adds; Eigen's 3x3 temporaries cost ~30 % more here.
-    const Eigen::Vector3d& p0 = p[r.nodes[0]];
-    const Eigen::Vector3d d1 = p[r.nodes[1]] - p0, d2 = p[r.nodes[2]] - p0, d3 = p[r.nodes[3]] - p0;
-    const Eigen::Vector3d &c1 = r.c[0], &c2 = r.c[1], &c3 = r.c[2];
-    const double h00 = d1[0] * c1[0] + d2[0] * c2[0] + d3[0] * c3[0];
-    const double h01 = d1[0] * c1[1] + d2[0] * c2[1] + d3[0] * c3[1];
-    const double h02 = d1[0] * c1[2] + d2[0] * c2[2] + d3[0] * c3[2];
-    const double h10 = d1[1] * c1[0] + d2[1] * c2[0] + d3[1] * c3[0];
-    const double h11 = d1[1] * c1[1] + d2[1] * c2[1] + d3[1] * c3[1];
-    const double h12 = d1[1] * c1[2] + d2[1] * c2[2] + d3[1] * c3[2];
-    const double h20 = d1[2] * c1[0] + d2[2] * c2[0] + d3[2] * c3[0];
-    const double h21 = d1[2] * c1[1] + d2[2] * c2[1] + d3[2] * c3[1];
-    const double h22 = d1[2] * c1[2] + d2[2] * c2[2] + d3[2] * c3[2];
-    const double vol = r.ratio * (h00 + h11 + h22);
-    const double s00 = 2 * h00 + vol, s11 = 2 * h11 + vol, s22 = 2 * h22 + vol;
-    const double s01 = h01 + h10, s02 = h02 + h20, s12 = h12 + h21;
-    const Eigen::Vector3d o1(s00 * c1[0] + s01 * c1[1] + s02 * c1[2],
-                             s01 * c1[0] + s11 * c1[1] + s12 * c1[2],
-                             s02 * c1[0] + s12 * c1[1] + s22 * c1[2]);
-    const Eigen::Vector3d o2(s00 * c2[0] + s01 * c2[1] + s02 * c2[2],
-                             s01 * c2[0] + s11 * c2[1] + s12 * c2[2],
-                             s02 * c2[0] + s12 * c2[1] + s22 * c2[2]);
-    const Eigen::Vector3d o3(s00 * c3[0] + s01 * c3[1] + s02 * c3[2],
-                             s01 * c3[0] + s11 * c3[1] + s12 * c3[2],
-                             s02 * c3[0] + s12 * c3[1] + s22 * c3[2]);
-    y[r.nodes[0]] -= o1 + o2 + o3;
-    y[r.nodes[1]] += o1;
-    y[r.nodes[2]] += o2;
-    y[r.nodes[3]] += o3;
-  }
+  corotational_.add_product(p, y);
   for (const ExternalStiffness& e : external_) y[e.node] += e.stiffness * p[e.node];
   for (std::size_t i = 0; i < y.size(); ++i) {
     if (fixed_[i]) y[i].setZero();
@@ -413,7 +353,8 @@ Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
     }
   }
   const auto agg = coarse.aggregate_of();
-  for (const CorotationalRow& r : corotational_) {
+  for (std::size_t e = 0; e < corotational_.size(); ++e) {
+    const CorotationalRow r = corotational_.row(e);
     // Inside one aggregate with every node free: all six rows are skipped by add(); skip the
     // element before building them (most elements; this was 6 % of an FEM kidney step).
     const int k = agg[r.nodes[0]];
@@ -474,7 +415,8 @@ Eigen::SparseMatrix<double> LinearisedSystem::assembled() const {
       }
     }
   }
-  for (const CorotationalRow& r : corotational_) {
+  for (std::size_t e = 0; e < corotational_.size(); ++e) {
+    const CorotationalRow r = corotational_.row(e);
     // Block (a, b) of the warped stiffness (corotational_tet.h): (c_a . c_b) I + c_b c_a^T +
     // ratio c_a c_b^T.
     const std::array<Eigen::Vector3d, 4> c{-(r.c[0] + r.c[1] + r.c[2]), r.c[0], r.c[1], r.c[2]};
@@ -520,7 +462,8 @@ void LinearisedSystem::gershgorin_rows(std::span<const double> w, std::span<doub
     for (int a = 0; a < 5; ++a) sum += std::abs(r.c[a]) * w[r.nodes[a]];
     for (int a = 0; a < 5; ++a) row[r.nodes[a]] += r.s * std::abs(r.c[a]) * w[r.nodes[a]] * sum;
   }
-  for (const CorotationalRow& cr : corotational_) {
+  for (std::size_t e = 0; e < corotational_.size(); ++e) {
+    const CorotationalRow cr = corotational_.row(e);
     corotational_rank_one_rows(
         cr, [&](const std::array<mesh::Index, 4>& nodes, const std::array<Eigen::Vector3d, 4>& g) {
           Row<4> r;

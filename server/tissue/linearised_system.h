@@ -30,18 +30,13 @@
 #include <vector>
 
 #include "server/tissue/constraint_set.h"
+#include "server/tissue/corotational_rows.h"
 #include "server/tissue/node_state.h"
+#include "server/tissue/system_coefficients.h"
 
 namespace hvss::tissue {
 
 class CoarseSpace;
-
-// A = mass M + damping D + stiffness K, e.g. {1, h, h^2} for the Euler step, {0, 0, 1} for K.
-struct SystemCoefficients {
-  double mass;
-  double damping;
-  double stiffness;
-};
 
 class LinearisedSystem {
  public:
@@ -105,21 +100,12 @@ class LinearisedSystem {
     std::array<double, 5> c;           // 1, -w_0..-w_3
     double s;                          // c_d k_d + c_k k
   };
-  // A corotational tetrahedron's warped stiffness (c_d damping_s + c_k) K_w (corotational_tet.h):
-  // (A p)_i = ((H + H^T) + ratio tr(H) I) c_i with H = sum_j p_j c_j^T, the rotated gradients c
-  // scaled by sqrt(V0 mu (c_d damping_s + c_k)); c_0 = -(c_1 + c_2 + c_3) is not stored.
-  struct CorotationalRow {
-    std::array<mesh::Index, 4> nodes;
-    std::array<Eigen::Vector3d, 3> c;
-    double ratio;  // lambda / mu
-  };
-
   std::vector<DistanceRow> distance_;
   std::vector<Row<3>> area_;
   std::vector<VolumeRow> volume_;
   std::vector<Row<4>> scratch_volume_;  // full rows, before compaction
   std::vector<BindingRow> bindings_;
-  std::vector<CorotationalRow> corotational_;
+  CorotationalRows corotational_;            // four elements to a pack (corotational_rows.h)
   std::vector<ExternalStiffness> external_;  // stiffness scaled by coef.stiffness
   std::vector<double> mass_;                 // coef.mass * m
   std::vector<std::uint8_t> fixed_;          // the frozen mask: fixed or asleep

@@ -19,6 +19,7 @@
 #include "server/tissue/material_calibration.h"
 #include "server/tissue/model_builder.h"
 #include "server/tissue/rotation_extraction.h"
+#include "tests/unit/tissue/block_diagonal_check.h"
 #include "tests/unit/tissue/tissue_test_util.h"
 
 namespace hvss::tissue {
@@ -470,6 +471,90 @@ TEST(CorotationalTet, GalerkinMatrixEqualsPTransposeAP) {
     }
   }
   EXPECT_LT(worst, 1e-9 * scale);
+}
+
+// The linearised system computes the tetrahedra four at a time (corotational_rows.h); it must
+// agree with the element's own force and warped stiffness (corotational_tet.h): forces, K v, the
+// product M + c_d D + c_k K and the block diagonal, over all elements and over a subset whose size
+// is not a multiple of four (padding lanes), at a strained, rotated, moving state.
+TEST(CorotationalTet, LinearisedSystemAgreesWithTheElementsOverAllAndPartialSets) {
+  BodySpec body = fem_box(3, 3, 1, {0.03, 0.03, 0.01}, 0.02);
+  // Fixed at the far end (x = 0.03), so that node 0, where padding lanes point, is free.
+  for (std::size_t i = 0; i < body.mesh.points.size(); ++i) {
+    if (body.mesh.points[i].x() > 0.03 - 1e-9)
+      body.fixed_nodes.push_back(static_cast<mesh::Index>(i));
+  }
+  const std::vector<BodySpec> bodies{body};
+  const BuiltModel m = build_model(bodies, {});
+  const ConstraintSet& cs = m.constraints;
+  const std::size_t n = m.state.position.size();
+  ASSERT_FALSE(m.state.fixed[0]);
+  std::mt19937 rng(21);
+  const Eigen::Matrix3d turn = random_rotation(rng);
+  std::vector<Eigen::Vector3d> x(n), v(n), p(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = turn * (1.03 * m.state.position[i]) + testing::random_vector(rng, 5e-4);
+    v[i] = testing::random_vector(rng, 0.1);
+    p[i] = m.state.fixed[i] ? Eigen::Vector3d::Zero() : testing::random_vector(rng, 1.0);
+  }
+  const SystemCoefficients coef{1, 2e-3, 4e-6};
+
+  auto check = [&](const std::vector<int>& which) {
+    SCOPED_TRACE(which.size());
+    // The reference, element by element.
+    std::vector<Eigen::Vector3d> f_ref(n, Eigen::Vector3d::Zero()), kv_ref = f_ref, y_ref = f_ref;
+    for (int e : which) {
+      const CorotationalTet& t = cs.corotational[static_cast<std::size_t>(e)];
+      std::array<Eigen::Vector3d, 4> fe, kve, ke;
+      t.forces(x, v, fe);
+      t.warped_force_differential(x, v, kve);  // -K_w v
+      t.warped_force_differential(x, p, ke);   // -K_w p
+      for (int a = 0; a < 4; ++a) {
+        const auto i = static_cast<std::size_t>(t.nodes[a]);
+        f_ref[i] += fe[a];
+        kv_ref[i] -= kve[a];
+        y_ref[i] -= (coef.damping * t.damping + coef.stiffness) * ke[a];
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      y_ref[i] += m.state.mass[i] * p[i];
+      if (m.state.fixed[i]) {
+        y_ref[i].setZero();
+        kv_ref[i].setZero();
+      }
+    }
+    std::vector<int> nodes(n);
+    for (std::size_t i = 0; i < n; ++i) nodes[i] = static_cast<int>(i);
+    ActiveSet active;
+    active.corotational = IndexList::of(which);
+    active.nodes = IndexList::of(nodes);
+    active.frozen = m.state.fixed;
+    LinearisedSystem sys;
+    std::vector<Eigen::Vector3d> f(n, Eigen::Vector3d::Zero()), kv = f, y(n);
+    sys.linearise(cs, x, v, m.state.mass, active, coef, f, kv);
+    sys.apply(p, y);
+    double scale_f = 0, scale_kv = 0, scale_y = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      scale_f = std::max(scale_f, f_ref[i].norm());
+      scale_kv = std::max(scale_kv, kv_ref[i].norm());
+      scale_y = std::max(scale_y, y_ref[i].norm());
+    }
+    ASSERT_GT(scale_f, 0);
+    ASSERT_GT(scale_kv, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_LE((f[i] - f_ref[i]).norm(), 1e-12 * scale_f) << "node " << i;
+      EXPECT_LE((kv[i] - kv_ref[i]).norm(), 1e-12 * scale_kv) << "node " << i;
+      EXPECT_LE((y[i] - y_ref[i]).norm(), 1e-12 * scale_y) << "node " << i;
+    }
+    testing::expect_inverse_block_diagonal(sys, m.state.fixed);
+  };
+  std::vector<int> all(cs.corotational.size()), some;
+  for (std::size_t e = 0; e < all.size(); ++e) all[e] = static_cast<int>(e);
+  for (std::size_t e = 0; e < all.size(); e += 3) some.push_back(static_cast<int>(e));
+  if (some.size() % 4 == 0) some.pop_back();
+  ASSERT_NE(all.size() % 4, 0u);  // both sets exercise a partly filled last pack
+  check(all);
+  check(some);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "server/tissue/linearised_system.h"
 #include "server/tissue/mass_point_model.h"
 #include "server/tissue/model_builder.h"
+#include "tests/unit/tissue/block_diagonal_check.h"
 #include "tests/unit/tissue/tissue_test_util.h"
 
 namespace hvss::tissue {
@@ -224,21 +225,7 @@ TEST(TissueModel, LinearisationForcesRightHandSideAndDiagonalAreConsistent) {
   }
   expect_near_vectors(k_v, kv, 1e-12);
   // The block diagonal is A's: A e_(i,d) restricted to node i.
-  for (std::size_t i = 0; i < n; i += 7) {
-    if (b.state.fixed[i]) {
-      EXPECT_TRUE(sys.inverse_block_diagonal()[i].isZero());
-      continue;
-    }
-    Eigen::Matrix3d block;
-    for (int d = 0; d < 3; ++d) {
-      std::vector<Eigen::Vector3d> e(n, Eigen::Vector3d::Zero()), y(n);
-      e[i][d] = 1;
-      sys.apply(e, y);
-      block.col(d) = y[i];
-    }
-    EXPECT_LE((block * sys.inverse_block_diagonal()[i] - Eigen::Matrix3d::Identity()).norm(), 1e-9)
-        << "node " << i;
-  }
+  testing::expect_inverse_block_diagonal(sys, b.state.fixed, 7);
   // Fixed rows of A are zero.
   std::vector<Eigen::Vector3d> y(n);
   const auto p = random_field(rng, n, 1.0);
