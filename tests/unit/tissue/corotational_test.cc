@@ -498,6 +498,11 @@ TEST(CorotationalTet, LinearisedSystemAgreesWithTheElementsOverAllAndPartialSets
     p[i] = m.state.fixed[i] ? Eigen::Vector3d::Zero() : testing::random_vector(rng, 1.0);
   }
   const SystemCoefficients coef{1, 2e-3, 4e-6};
+  // Converge every element's warm rotation first: both sides update it again (to the default
+  // 1e-4 rad tolerance), and from a converged start that update is ~1e-16, so they see the same R.
+  for (const CorotationalTet& t : cs.corotational) {
+    extract_rotation(t.deformation_gradient(x), t.warm, {1e-14, 200});
+  }
 
   auto check = [&](const std::vector<int>& which) {
     SCOPED_TRACE(which.size());
