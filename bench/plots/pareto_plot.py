@@ -11,13 +11,16 @@ points, 1x mesh, 10 bisection steps, 250 Hz) is ringed. The vertical line at 1 m
 one core.
 
 Several JSON files (grids run separately) are charted together; the fronts are over all of them.
+--merged / --merged-csv write them as one run set (duplicates dropped, on_front recomputed).
 
 Uses Debian's python3-matplotlib (deploy/setup.sh). Usage:
   build/bin/hvss-bench pareto --json --csv docs/pareto.csv > docs/pareto.json
   bench/plots/pareto_plot.py docs/pareto.json [more.json ...] [--out docs/pareto.png]
+      [--merged docs/pareto.json --merged-csv docs/pareto.csv]
 """
 
 import argparse
+import csv
 import json
 import math
 import pathlib
@@ -39,6 +42,14 @@ PAIRS = {
     ("insert_spring", "insert_spring"): "tab:green",
 }
 MARKERS = {"mass_point": "o", "fem": "^"}
+CONFIGURATION = ("deformation", "force", "model", "resolution", "backtracking_steps",
+                 "server_rate_hz")
+CSV_COLUMNS = CONFIGURATION + (
+    "paper", "nodes", "tetrahedra", "steps", "step_us_median", "step_us_p99", "cpu_us_median",
+    "cpu_us_p99", "cpu_per_sim_s", "force_rms_error_n", "force_relative_error",
+    "force_max_error_n", "penetration_max_m", "penetration_rms_m", "variance_x_n2",
+    "variance_y_n2", "variance_z_n2", "hertz_error", "peak_force_n", "cg_iterations",
+    "guarded_steps", "non_finite_steps", "on_front")
 SIZES = {"0.25x": 14, "0.5x": 26, "1x": 44, "2x": 70, "4x": 105}
 
 
@@ -54,13 +65,51 @@ def front(points):
     return out
 
 
+def merge(runs):
+    """Runs of several grids as one: a configuration run twice keeps its first run, and on_front
+    is recomputed over all of them by hvss-bench pareto's rule (bench/hvss_bench/pareto.cc:
+    non-dominated in thread CPU per simulated second and force error)."""
+    seen, out = set(), []
+    for r in runs:
+        key = tuple(r[k] for k in CONFIGURATION)
+        if key not in seen:
+            seen.add(key)
+            out.append(dict(r))
+    on = {id(p[2]) for p in front([(r["cpu_per_sim_s"], r["force_relative_error"], r)
+                                   for r in out])}
+    for r in out:
+        r["on_front"] = id(r) in on
+    return out
+
+
+def write_csv(runs, path):
+    """The columns and order of hvss-bench pareto --csv."""
+    with path.open("w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(CSV_COLUMNS)
+        for r in runs:
+            row = {**r, "paper": int(bool(r["paper"])), "on_front": int(bool(r["on_front"])),
+                   "variance_x_n2": r["variance_n2"][0], "variance_y_n2": r["variance_n2"][1],
+                   "variance_z_n2": r["variance_n2"][2]}
+            w.writerow(["" if row.get(k) is None else
+                        (f"{row[k]:.6g}" if isinstance(row[k], float) else row[k])
+                        for k in CSV_COLUMNS])
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("json", nargs="+", help="output of hvss-bench pareto --json")
     parser.add_argument("--out", default=None, help="PNG to write (default: beside the first)")
+    parser.add_argument("--merged", default=None,
+                        help="also write the runs of all inputs as one hvss-bench pareto JSON")
+    parser.add_argument("--merged-csv", default=None, help="and as hvss-bench pareto's CSV")
     args = parser.parse_args()
     paths = [pathlib.Path(p) for p in args.json]
-    runs = [r for p in paths for r in json.loads(p.read_text())["runs"]]
+    runs = merge([r for p in paths for r in json.loads(p.read_text())["runs"]])
+    if args.merged:
+        pathlib.Path(args.merged).write_text(json.dumps({"runs": runs}, indent=1) + "\n")
+    if args.merged_csv:
+        write_csv(runs, pathlib.Path(args.merged_csv))
     out = pathlib.Path(args.out) if args.out else paths[0].with_suffix(".png")
 
     metrics = [

@@ -15,16 +15,6 @@ void CorotationalRows::resize(std::size_t n) {
   packs_.assign((n + kLanes - 1) / kLanes, Pack{});
 }
 
-void CorotationalRows::set(std::size_t e, const CorotationalRow& row) {
-  Pack& k = packs_[e / kLanes];
-  const std::size_t l = e % kLanes;
-  for (std::size_t a = 0; a < 4; ++a) k.nodes[a][l] = row.nodes[a];
-  for (std::size_t j = 0; j < 3; ++j) {
-    for (std::size_t axis = 0; axis < 3; ++axis) k.c[3 * j + axis][l] = row.c[j][axis];
-  }
-  k.ratio[l] = row.ratio;
-}
-
 CorotationalRow CorotationalRows::row(std::size_t e) const {
   const Pack& k = packs_[e / kLanes];
   const std::size_t l = e % kLanes;

@@ -47,16 +47,16 @@ class CorotationalRows {
                  SystemCoefficients coef, std::span<Eigen::Vector3d> f,
                  std::span<Eigen::Vector3d> kv, std::span<Eigen::Matrix3d> diag);
 
-  // n rows, all zero (a zero row adds nothing to a product).
-  void resize(std::size_t n);
   std::size_t size() const { return size_; }
-  void set(std::size_t e, const CorotationalRow& row);
   CorotationalRow row(std::size_t e) const;
 
   // y += sum_e A_e p over the rows.
   void add_product(std::span<const Eigen::Vector3d> p, std::span<Eigen::Vector3d> y) const;
 
  private:
+  // n rows, all zero (a zero row adds nothing to a product).
+  void resize(std::size_t n);
+
   // Lane l of a pack is row kLanes * pack + l; the padding lanes of the last pack are zero rows
   // on node 0.
   struct Pack {
