@@ -11,8 +11,10 @@ using Lanes = std::array<double, CorotationalRows::kLanes>;
 }  // namespace
 
 void CorotationalRows::resize(std::size_t n) {
+  // No zero fill: linearise() writes every lane of every pack, padding included. Clearing the
+  // ~0.7 MB of the kidney's packs every step would be a second pass over them.
   size_ = n;
-  packs_.assign((n + kLanes - 1) / kLanes, Pack{});
+  packs_.resize((n + kLanes - 1) / kLanes);
 }
 
 CorotationalRow CorotationalRows::row(std::size_t e) const {

@@ -54,7 +54,7 @@ class CorotationalRows {
   void add_product(std::span<const Eigen::Vector3d> p, std::span<Eigen::Vector3d> y) const;
 
  private:
-  // n rows, all zero (a zero row adds nothing to a product).
+  // Room for n rows, for linearise() to fill.
   void resize(std::size_t n);
 
   // Lane l of a pack is row kLanes * pack + l; the padding lanes of the last pack are zero rows
