@@ -20,17 +20,39 @@ inline void add_outer_upper(Eigen::Matrix3d& m, const Eigen::Vector3d& g, double
   m(2, 2) += sg[2] * g[2];
 }
 
+// The upper triangle of a symmetric 3x3 block in scalars: a Matrix3d temporary for an edge's
+// block cost a store-forwarding stall per edge (measured).
+struct UpperTriangle {
+  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  void operator+=(const UpperTriangle& o) {
+    xx += o.xx;
+    xy += o.xy;
+    xz += o.xz;
+    yy += o.yy;
+    yz += o.yz;
+    zz += o.zz;
+  }
+  void add_to(Eigen::Matrix3d& m) const {
+    m(0, 0) += xx;
+    m(0, 1) += xy;
+    m(0, 2) += xz;
+    m(1, 1) += yy;
+    m(1, 2) += yz;
+    m(2, 2) += zz;
+  }
+};
+
 // [[gnu::flatten]] on the per-step loops: GCC with AVX (HVSS_NATIVE_ARCH) left Eigen's 3-vector
 // "y += s * g" out of line, a call per node per constraint (9 % of a mass-point kidney step,
 // perf; docs/PERFORMANCE_TISSUE.md, session 6). Flattening inlines everything these loops call
 // whose body is visible (Eigen's kernels, the constraints' evaluate()).
-template <class Constraint, std::size_t N = Constraint::kNodes, class RowT>
+// store(c, nodes, scaled gradients) writes row c of the product's cache.
+template <class Constraint, std::size_t N = Constraint::kNodes, class Store>
 [[gnu::flatten]] void linearise_family(std::span<const Constraint> cs, IndexList which,
                                        std::span<const Eigen::Vector3d> x,
                                        std::span<const Eigen::Vector3d> v, SystemCoefficients coef,
                                        std::span<Eigen::Vector3d> f, std::span<Eigen::Vector3d> kv,
-                                       std::span<Eigen::Matrix3d> diag, std::vector<RowT>& rows) {
-  rows.resize(which.size());
+                                       std::span<Eigen::Matrix3d> diag, Store&& store) {
   std::array<Eigen::Vector3d, N> g;
   const bool want_kv = !kv.empty();
   for (std::size_t c = 0; c < which.size(); ++c) {
@@ -40,16 +62,15 @@ template <class Constraint, std::size_t N = Constraint::kNodes, class RowT>
     for (std::size_t a = 0; a < N; ++a) rate += g[a].dot(v[k.nodes[a]]);
     const double s = -k.stiffness * value - k.damping * rate;
     const double a_c = coef.damping * k.damping + coef.stiffness * k.stiffness;
-    const double root = std::sqrt(a_c);
-    RowT& row = rows[c];
     for (std::size_t a = 0; a < N; ++a) {
       const mesh::Index i = k.nodes[a];
       f[i] += s * g[a];
       if (want_kv) kv[i] += (k.stiffness * rate) * g[a];
       add_outer_upper(diag[i], g[a], a_c);
-      row.nodes[a] = i;
-      row.g[a] = root * g[a];
     }
+    const double root = std::sqrt(a_c);
+    for (Eigen::Vector3d& ga : g) ga *= root;
+    store(c, k.nodes, g);
   }
 }
 
@@ -75,56 +96,65 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
   inv_diag_.assign(n, Eigen::Matrix3d::Zero());
   const bool want_kv = !kv.empty();
 
+  // Edges come sorted by their first node (model_builder.cc): node i's force, K v and diagonal
+  // block are summed in registers over its run of rows and stored once (see apply()).
   distance_.resize(active.distance.size());
   std::array<Eigen::Vector3d, 2> g;
-  for (std::size_t c = 0; c < active.distance.size(); ++c) {
-    const DistanceConstraint& k = cs.distance[static_cast<std::size_t>(active.distance[c])];
-    const double value = k.evaluate(x, g);
-    const Eigen::Vector3d dv = v[k.nodes[1]] - v[k.nodes[0]];
-    const double rate = g[1].dot(dv);
-    const Eigen::Vector3d force = (-k.stiffness * value - k.damping * rate) * g[1];
-    f[k.nodes[1]] += force;
-    f[k.nodes[0]] -= force;
-    const double inv_rest2 = 1.0 / (k.rest * k.rest);
-    const double curvature = k.stretched_curvature(value);
-    DistanceRow& row = distance_[c];
-    row.i = k.nodes[0];
-    row.j = k.nodes[1];
-    row.n = g[1] * k.rest;  // unit (or zero for a collapsed edge)
-    row.alpha = (coef.damping * k.damping + coef.stiffness * k.stiffness) * inv_rest2;
-    row.curvature = coef.stiffness * curvature;
-    if (want_kv) {
-      // K dv = k/L0^2 n (n.dv) + curvature (I - n n^T) dv, with rate = (n.dv)/L0.
-      const double ndv = rate * k.rest;
-      const Eigen::Vector3d out =
-          (k.stiffness * inv_rest2 * ndv) * row.n + curvature * (dv - ndv * row.n);
-      kv[k.nodes[1]] += out;
-      kv[k.nodes[0]] -= out;
+  for (std::size_t c = 0; c < active.distance.size();) {
+    const mesh::Index i = cs.distance[static_cast<std::size_t>(active.distance[c])].nodes[0];
+    Eigen::Vector3d fi = Eigen::Vector3d::Zero(), kvi = Eigen::Vector3d::Zero();
+    UpperTriangle di;
+    for (; c < active.distance.size(); ++c) {
+      const DistanceConstraint& k = cs.distance[static_cast<std::size_t>(active.distance[c])];
+      if (k.nodes[0] != i) break;
+      const mesh::Index j = k.nodes[1];
+      const double value = k.evaluate(x, g);
+      const Eigen::Vector3d dv = v[j] - v[i];
+      const double rate = g[1].dot(dv);
+      const Eigen::Vector3d force = (-k.stiffness * value - k.damping * rate) * g[1];
+      f[j] += force;
+      fi -= force;
+      const double inv_rest2 = 1.0 / (k.rest * k.rest);
+      const double curvature = k.stretched_curvature(value);
+      DistanceRow& row = distance_[c];
+      row.i = i;
+      row.j = j;
+      row.n = g[1] * k.rest;  // unit (or zero for a collapsed edge)
+      row.alpha = (coef.damping * k.damping + coef.stiffness * k.stiffness) * inv_rest2;
+      row.curvature = coef.stiffness * curvature;
+      if (want_kv) {
+        // K dv = k/L0^2 n (n.dv) + curvature (I - n n^T) dv, with rate = (n.dv)/L0.
+        const double ndv = rate * k.rest;
+        const Eigen::Vector3d out =
+            (k.stiffness * inv_rest2 * ndv) * row.n + curvature * (dv - ndv * row.n);
+        kv[j] += out;
+        kvi -= out;
+      }
+      // Both ends get the block (alpha - curvature) n n^T + curvature I.
+      const double q = row.alpha - row.curvature;
+      const double n0 = row.n[0], n1 = row.n[1], n2 = row.n[2];
+      const UpperTriangle block{
+          q * n0 * n0 + row.curvature, q * n0 * n1, q * n0 * n2,
+          q * n1 * n1 + row.curvature, q * n1 * n2, q * n2 * n2 + row.curvature};
+      block.add_to(inv_diag_[j]);
+      di += block;
     }
-    // Both ends get the block (alpha - curvature) n n^T + curvature I (upper triangle). Built in
-    // scalars: a Matrix3d temporary here cost a store-forwarding stall per edge (measured).
-    const double q = row.alpha - row.curvature;
-    const double n0 = row.n[0], n1 = row.n[1], n2 = row.n[2];
-    const double b00 = q * n0 * n0 + row.curvature, b01 = q * n0 * n1, b02 = q * n0 * n2;
-    const double b11 = q * n1 * n1 + row.curvature, b12 = q * n1 * n2;
-    const double b22 = q * n2 * n2 + row.curvature;
-    for (Eigen::Matrix3d* m : {&inv_diag_[row.i], &inv_diag_[row.j]}) {
-      (*m)(0, 0) += b00;
-      (*m)(0, 1) += b01;
-      (*m)(0, 2) += b02;
-      (*m)(1, 1) += b11;
-      (*m)(1, 2) += b12;
-      (*m)(2, 2) += b22;
-    }
+    f[i] += fi;
+    if (want_kv) kv[i] += kvi;
+    di.add_to(inv_diag_[i]);
   }
-  linearise_family<AreaConstraint>(cs.area, active.area, x, v, coef, f, kv, inv_diag_, area_);
-  std::vector<Row<4>>& tets = scratch_volume_;
-  linearise_family<VolumeConstraint>(cs.volume, active.volume, x, v, coef, f, kv, inv_diag_, tets);
-  volume_.resize(tets.size());
-  for (std::size_t c = 0; c < tets.size(); ++c) {
-    volume_[c].nodes = tets[c].nodes;
-    volume_[c].g = {tets[c].g[1], tets[c].g[2], tets[c].g[3]};
-  }
+  area_.resize(active.area.size());
+  linearise_family<AreaConstraint>(cs.area, active.area, x, v, coef, f, kv, inv_diag_,
+                                   [&](std::size_t c, const std::array<mesh::Index, 3>& nodes,
+                                       const std::array<Eigen::Vector3d, 3>& g) {
+                                     area_[c] = {nodes, g};
+                                   });
+  volume_.resize(active.volume.size());
+  linearise_family<VolumeConstraint>(cs.volume, active.volume, x, v, coef, f, kv, inv_diag_,
+                                     [&](std::size_t c, const std::array<mesh::Index, 4>& nodes,
+                                         const std::array<Eigen::Vector3d, 4>& g) {
+                                       volume_[c] = {nodes, {g[1], g[2], g[3]}};
+                                     });
 
   bindings_.resize(active.bindings.size());
   for (std::size_t c = 0; c < active.bindings.size(); ++c) {
@@ -180,13 +210,23 @@ void LinearisedSystem::linearise(const ConstraintSet& cs, std::span<const Eigen:
 [[gnu::flatten]] void LinearisedSystem::apply(std::span<const Eigen::Vector3d> p,
                                               std::span<Eigen::Vector3d> y) const {
   for (std::size_t i = 0; i < y.size(); ++i) y[i] = mass_[i] * p[i];
-  for (const DistanceRow& r : distance_) {
-    const Eigen::Vector3d dp = p[r.j] - p[r.i];
-    const double t = r.n.dot(dp);
-    // alpha n n^T dp + curvature (I - n n^T) dp
-    const Eigen::Vector3d out = ((r.alpha - r.curvature) * t) * r.n + r.curvature * dp;
-    y[r.j] += out;
-    y[r.i] -= out;
+  // The edges come sorted by their first node (model_builder.cc), ~6 to a node: that node's sum
+  // stays in a register over its run of rows and is stored once, so a row does not wait for the
+  // previous row's store to node i. Any order is correct; runs are then just shorter.
+  for (std::size_t c = 0; c < distance_.size();) {
+    const mesh::Index i = distance_[c].i;
+    const Eigen::Vector3d pi = p[i];
+    Eigen::Vector3d yi = Eigen::Vector3d::Zero();
+    for (; c < distance_.size() && distance_[c].i == i; ++c) {
+      const DistanceRow& r = distance_[c];
+      const Eigen::Vector3d dp = p[r.j] - pi;
+      const double t = r.n.dot(dp);
+      // alpha n n^T dp + curvature (I - n n^T) dp
+      const Eigen::Vector3d out = ((r.alpha - r.curvature) * t) * r.n + r.curvature * dp;
+      y[r.j] += out;
+      yi -= out;
+    }
+    y[i] += yi;
   }
   for (const Row<3>& r : area_) {
     const double s =

@@ -103,7 +103,6 @@ class LinearisedSystem {
   std::vector<DistanceRow> distance_;
   std::vector<Row<3>> area_;
   std::vector<VolumeRow> volume_;
-  std::vector<Row<4>> scratch_volume_;  // full rows, before compaction
   std::vector<BindingRow> bindings_;
   CorotationalRows corotational_;            // four elements to a pack (corotational_rows.h)
   std::vector<ExternalStiffness> external_;  // stiffness scaled by coef.stiffness
