@@ -42,8 +42,8 @@ struct ScalingRun {
   double cg_iterations = 0;
   double tissue_us_per_cg_iteration = 0;
   double peak_force_n = 0;
-  // Why the case could not run (e.g. a foreign mesh whose surface is not closed and manifold,
-  // which the scene refuses: collision and inside tests need one); empty when it ran.
+  // Why the case could not run (e.g. a foreign mesh whose surface is not closed and oriented,
+  // which the scene refuses: collision's inside test needs one); empty when it ran.
   std::string error;
 };
 

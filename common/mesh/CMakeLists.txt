@@ -7,6 +7,7 @@ add_library(hvss_mesh STATIC
   mesh_validation.cc
   mesh_writer.cc
   node_tag_map.cc
+  pinched_vertices.cc
   tetgen_reader.cc
   text_cursor.cc
   vtk_legacy_reader.cc

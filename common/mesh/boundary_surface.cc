@@ -7,48 +7,14 @@
 #include <tuple>
 #include <utility>
 
+#include "common/mesh/buckets.h"
+#include "common/mesh/union_find.h"
+
 namespace hvss::mesh {
 namespace {
 
 // Faces of tet (0,1,2,3), each listed with the vertex opposite to it.
 constexpr int kFaces[4][4] = {{1, 2, 3, 0}, {0, 2, 3, 1}, {0, 1, 3, 2}, {0, 1, 2, 3}};
-
-// Items grouped by a small integer key (a vertex index) with one counting sort: the items of key
-// k are order[start[k] .. start[k + 1]). Linear time, where a comparison sort of 4T faces was the
-// bottleneck; the small per-vertex groups are then cheap to sort.
-struct Buckets {
-  std::vector<std::uint32_t> start;
-  std::vector<std::uint32_t> order;
-};
-
-template <class KeyOf>
-Buckets bucket_by(std::size_t keys, std::size_t n, KeyOf key_of) {
-  Buckets b;
-  b.start.assign(keys + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) ++b.start[static_cast<std::size_t>(key_of(i)) + 1];
-  std::partial_sum(b.start.begin(), b.start.end(), b.start.begin());
-  std::vector<std::uint32_t> fill(b.start.begin(), b.start.end() - 1);
-  b.order.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    b.order[fill[static_cast<std::size_t>(key_of(i))]++] = static_cast<std::uint32_t>(i);
-  }
-  return b;
-}
-
-class UnionFind {
- public:
-  explicit UnionFind(std::size_t n) : parent_(n) {
-    std::iota(parent_.begin(), parent_.end(), std::size_t{0});
-  }
-  std::size_t find(std::size_t x) {
-    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
-    return x;
-  }
-  void unite(std::size_t a, std::size_t b) { parent_[find(a)] = find(b); }
-
- private:
-  std::vector<std::size_t> parent_;
-};
 
 }  // namespace
 
@@ -171,6 +137,8 @@ BoundarySurface extract_boundary(const TetMesh& mesh) {
   out.closed = n > 0 && open_edges == 0 && overshared_edges == 0;
   out.manifold = n > 0 && overshared_edges == 0 && pinched_vertices == 0 &&
                  misoriented_edges == 0 && overshared_faces == 0;
+  out.watertight = out.closed && misoriented_edges == 0 && overshared_faces == 0;
+  out.pinched_vertices = static_cast<int>(pinched_vertices);
 
   std::vector<std::string> problems;
   auto add = [&](std::size_t count, const std::string& what) {

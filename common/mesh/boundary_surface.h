@@ -14,8 +14,12 @@ struct BoundarySurface {
   std::vector<Triangle> triangles;
   bool closed = false;    // every edge is shared by exactly two boundary triangles
   bool manifold = false;  // no edge has more than two triangles, no two fans meet at a vertex
-  int components = 0;     // edge-connected pieces of the surface
-  std::string problem;    // what is wrong when !closed or !manifold, else empty
+  // Closed, consistently oriented and no face in more than two tetrahedra: what a point-in-mesh
+  // test (ray parity, winding number) needs. Unlike `manifold` it allows pinched vertices.
+  bool watertight = false;
+  int pinched_vertices = 0;  // vertices where separate surface sheets meet (pinched_vertices.h)
+  int components = 0;        // edge-connected pieces of the surface
+  std::string problem;       // what is wrong when !closed or !manifold, else empty
 };
 
 // Expects indices in range (a mesh from load_mesh or validate_and_repair). Orientation comes from

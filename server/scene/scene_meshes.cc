@@ -1,6 +1,7 @@
 #include "server/scene/scene_meshes.h"
 
 #include "common/mesh/mesh_error.h"
+#include "common/mesh/pinched_vertices.h"
 #include "server/scene/scene_error.h"
 
 #include <spdlog/spdlog.h>
@@ -19,10 +20,28 @@ MeshedObject load_object(const std::string& name, const std::string& file, doubl
     throw SceneError("object '" + name + "': " + e.what());
   }
   for (auto& p : out.mesh.points) p *= scale;
+  // Parts meeting at a single point get a node each (pinched_vertices.h): the file is a mesh
+  // made elsewhere, and the repair is reported, not silent.
+  const mesh::PinchRepair repair = mesh::split_pinched_vertices(out.mesh);
+  if (!repair.split.empty()) {
+    out.report.warnings.push_back(
+        std::to_string(repair.split.size()) + " vertices where parts of the mesh meet at a point " +
+        "were split (" + std::to_string(repair.added_points) + " points added; face-connected " +
+        "parts " + std::to_string(repair.components_before) + " -> " +
+        std::to_string(repair.components_after) + ")");
+  }
   out.surface = mesh::extract_boundary(out.mesh);
-  if (!out.surface.closed || !out.surface.manifold) {
+  if (!out.surface.watertight) {
     throw SceneError("object '" + name + "' (" + file +
-                     "): surface is not closed and manifold: " + out.surface.problem);
+                     "): surface is not closed and consistently oriented: " + out.surface.problem);
+  }
+  if (out.surface.pinched_vertices > 0) {
+    // Surface sheets meeting at a vertex whose tetrahedra stay face-connected around it: no split
+    // separates them. The surface is still closed and oriented, so inside tests and contacts hold;
+    // only a vertex normal there would mix two sheets.
+    out.report.warnings.push_back(
+        std::to_string(out.surface.pinched_vertices) +
+        " vertices join two surface sheets through connected tetrahedra and are kept as they are");
   }
   for (const auto& w : out.report.warnings) spdlog::warn("{}: {}", name, w);
   return out;

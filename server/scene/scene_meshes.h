@@ -24,7 +24,9 @@ struct SceneMeshes {
 };
 
 // Loads every mesh the scene names. Throws SceneError naming the object when a mesh fails to load
-// or its surface is not closed and manifold (collision and inside tests need a closed surface).
+// or its surface is not closed and consistently oriented (collision's inside test needs that).
+// Pinched vertices are split where the parts meet at a point and kept where they cannot be
+// (mesh/pinched_vertices.h); both are logged as warnings and kept in the object's report.
 SceneMeshes load_scene_meshes(const v1::Scene& scene);
 
 }  // namespace hvss::scene

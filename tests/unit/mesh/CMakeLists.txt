@@ -4,6 +4,7 @@ hvss_add_test(NAME mesh_test
     boundary_surface_test.cc
     gmsh_reader_test.cc
     mesh_validation_test.cc
+    pinched_vertices_test.cc
     robustness_test.cc
     sofa_meshes_test.cc
     tetgen_reader_test.cc

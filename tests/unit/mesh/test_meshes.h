@@ -4,7 +4,9 @@
 #include "common/mesh/tet_mesh.h"
 
 #include <array>
+#include <map>
 #include <string>
+#include <vector>
 
 namespace hvss::mesh::testing {
 
@@ -50,6 +52,29 @@ inline TetMesh two_tets() {
   mesh.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, -1}};
   mesh.tets = {{0, 1, 2, 3}, {0, 2, 1, 4}};
   return mesh;
+}
+
+// Unit Kuhn cubes (kuhn_grid(1), orientation mixed likewise) at the given integer corners, points
+// shared where the cubes meet.
+inline TetMesh unit_cubes(const std::vector<Eigen::Vector3i>& corners) {
+  TetMesh out;
+  std::map<std::array<int, 3>, Index> index;
+  const TetMesh unit = kuhn_grid(1);
+  for (const Eigen::Vector3i& c : corners) {
+    for (const Tet& t : unit.tets) {
+      Tet mapped;
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector3d p = unit.points[t[k]] + c.cast<double>();
+        const std::array<int, 3> key{static_cast<int>(p.x()), static_cast<int>(p.y()),
+                                     static_cast<int>(p.z())};
+        const auto [it, fresh] = index.try_emplace(key, static_cast<Index>(out.points.size()));
+        if (fresh) out.points.push_back(p);
+        mapped[k] = it->second;
+      }
+      out.tets.push_back(mapped);
+    }
+  }
+  return out;
 }
 
 }  // namespace hvss::mesh::testing

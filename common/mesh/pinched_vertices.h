@@ -1,0 +1,26 @@
+#pragma once
+// The repair of pinched vertices: a vertex where parts of a tetrahedral mesh meet at a single
+// point (its tetrahedra fall into several fans that share no face through it), so the boundary
+// surface has separate sheets there and is not a 2-manifold (boundary_surface.h). Meshes made by
+// others have them where two parts touch (SOFA's raptor: 7); collision's inside test needs a
+// manifold surface. The repair gives each fan after the first its own copy of the point, the
+// usual one for surface meshes (one vertex per fan) applied to the tetrahedra: the parts no
+// longer share that node, so a part held only by it comes loose (reported).
+
+#include <vector>
+
+#include "common/mesh/tet_mesh.h"
+
+namespace hvss::mesh {
+
+struct PinchRepair {
+  std::vector<Index> split;  // the pinched vertices, each kept by its first fan
+  int added_points = 0;      // one per further fan, appended to points
+  int components_before = 0, components_after = 0;  // face-connected parts of the tetrahedra
+};
+
+// Splits every pinched vertex of `mesh` in place; given triangles through a split vertex follow
+// the fan whose tetrahedron has that face (or keep the original point if none has).
+PinchRepair split_pinched_vertices(TetMesh& mesh);
+
+}  // namespace hvss::mesh
