@@ -37,8 +37,8 @@ MeshedObject load_object(const std::string& name, const std::string& file, doubl
   }
   if (out.surface.pinched_vertices > 0) {
     // Surface sheets meeting at a vertex whose tetrahedra stay face-connected around it: no split
-    // separates them. The surface is still closed and oriented, so inside tests and contacts hold;
-    // only a vertex normal there would mix two sheets.
+    // separates them. The surface is still closed and oriented, so the inside test (ray parity,
+    // winding number) and the contacts (per triangle) hold there.
     out.report.warnings.push_back(
         std::to_string(out.surface.pinched_vertices) +
         " vertices join two surface sheets through connected tetrahedra and are kept as they are");
