@@ -1,6 +1,7 @@
 #include "common/mesh/pinched_vertices.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <map>
 #include <utility>
 
@@ -14,23 +15,20 @@ using Pair = std::pair<Index, Index>;
 
 Pair ordered(Index a, Index b) { return {std::min(a, b), std::max(a, b)}; }
 
-// Face-connected parts of the tetrahedra (two tetrahedra sharing a face are one part).
-int components(const TetMesh& m) {
-  std::map<std::array<Index, 3>, std::size_t> first;
-  UnionFind parts(m.tets.size());
-  for (std::size_t t = 0; t < m.tets.size(); ++t) {
-    for (int skip = 0; skip < 4; ++skip) {
-      std::array<Index, 3> face;
-      for (int k = 0, o = 0; k < 4; ++k) {
-        if (k != skip) face[static_cast<std::size_t>(o++)] = m.tets[t][static_cast<std::size_t>(k)];
-      }
-      std::sort(face.begin(), face.end());
-      const auto [it, fresh] = first.try_emplace(face, t);
-      if (!fresh) parts.unite(t, it->second);
-    }
+// Pieces of the mesh joined through shared points (a part held only by one point is its own
+// piece once that point is split).
+int pieces(const TetMesh& m) {
+  UnionFind points(m.points.size());
+  for (const Tet& t : m.tets) {
+    for (int k = 1; k < 4; ++k)
+      points.unite(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[k]));
+  }
+  std::vector<std::uint8_t> used(m.points.size(), 0);
+  for (const Tet& t : m.tets) {
+    for (Index i : t) used[static_cast<std::size_t>(i)] = 1;
   }
   int roots = 0;
-  for (std::size_t t = 0; t < m.tets.size(); ++t) roots += parts.find(t) == t ? 1 : 0;
+  for (std::size_t i = 0; i < m.points.size(); ++i) roots += used[i] && points.find(i) == i ? 1 : 0;
   return roots;
 }
 
@@ -38,7 +36,7 @@ int components(const TetMesh& m) {
 
 PinchRepair split_pinched_vertices(TetMesh& mesh) {
   PinchRepair out;
-  out.components_before = components(mesh);
+  out.pieces_before = pieces(mesh);
   const std::size_t vertex_count = mesh.points.size();
   // Corner c = 4 t + k is vertex k of tetrahedron t.
   const Buckets by_vertex = bucket_by(vertex_count, 4 * mesh.tets.size(),
@@ -100,7 +98,7 @@ PinchRepair split_pinched_vertices(TetMesh& mesh) {
       *at = mesh.tets[corner / 4][corner % 4];
     }
   }
-  out.components_after = components(mesh);
+  out.pieces_after = pieces(mesh);
   return out;
 }
 

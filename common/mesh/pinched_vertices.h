@@ -16,7 +16,10 @@ namespace hvss::mesh {
 struct PinchRepair {
   std::vector<Index> split;  // the pinched vertices, each kept by its first fan
   int added_points = 0;      // one per further fan, appended to points
-  int components_before = 0, components_after = 0;  // face-connected parts of the tetrahedra
+  // Pieces joined through shared points, before and after: more after means a part that hung
+  // on a split point alone has come loose (face-connected parts never change: two tetrahedra
+  // sharing a face through a vertex are in one fan).
+  int pieces_before = 0, pieces_after = 0;
 };
 
 // Splits every pinched vertex of `mesh` in place; given triangles through a split vertex follow

@@ -26,9 +26,9 @@ MeshedObject load_object(const std::string& name, const std::string& file, doubl
   if (!repair.split.empty()) {
     out.report.warnings.push_back(
         std::to_string(repair.split.size()) + " vertices where parts of the mesh meet at a point " +
-        "were split (" + std::to_string(repair.added_points) + " points added; face-connected " +
-        "parts " + std::to_string(repair.components_before) + " -> " +
-        std::to_string(repair.components_after) + ")");
+        "were split (" + std::to_string(repair.added_points) + " points added; pieces joined by " +
+        "shared points " + std::to_string(repair.pieces_before) + " -> " +
+        std::to_string(repair.pieces_after) + ")");
   }
   out.surface = mesh::extract_boundary(out.mesh);
   if (!out.surface.watertight) {

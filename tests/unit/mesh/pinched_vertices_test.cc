@@ -36,8 +36,8 @@ TEST(MeshPinchedVertices, CubesMeetingAtACornerGetOneCornerEach) {
 
   EXPECT_EQ(r.split, std::vector<Index>{shared});
   EXPECT_EQ(r.added_points, 1);
-  EXPECT_EQ(r.components_before, 2);
-  EXPECT_EQ(r.components_after, 2);
+  EXPECT_EQ(r.pieces_before, 1);  // joined by the corner
+  EXPECT_EQ(r.pieces_after, 2);
   ASSERT_EQ(m.points.size(), 16u);
   EXPECT_EQ(m.points[15], Eigen::Vector3d(1, 1, 1));
   // Each cube's six tetrahedra use one copy of the corner: the first cube keeps the original.
@@ -60,8 +60,8 @@ TEST(MeshPinchedVertices, ManifoldMeshIsUntouched) {
   const PinchRepair r = split_pinched_vertices(m);
   EXPECT_TRUE(r.split.empty());
   EXPECT_EQ(r.added_points, 0);
-  EXPECT_EQ(r.components_before, 1);
-  EXPECT_EQ(r.components_after, 1);
+  EXPECT_EQ(r.pieces_before, 1);
+  EXPECT_EQ(r.pieces_after, 1);
   EXPECT_EQ(m.points, before.points);
   EXPECT_EQ(m.tets, before.tets);
 }
@@ -99,6 +99,7 @@ TEST_P(MeshPinchedSofa, RepairLeavesAWatertightSurfaceAroundTheSameVolume) {
 
   EXPECT_EQ(r.split.size(), static_cast<std::size_t>(e.split)) << e.file;
   EXPECT_EQ(m.points.size(), points + static_cast<std::size_t>(r.added_points));
+  EXPECT_EQ(r.pieces_after, r.pieces_before) << e.file << ": no part hung on a split point alone";
   const BoundarySurface s = extract_boundary(m);
   EXPECT_TRUE(s.watertight) << e.file << ": " << s.problem;
   EXPECT_EQ(s.pinched_vertices, e.pinched_after) << e.file;
