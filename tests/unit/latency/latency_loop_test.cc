@@ -66,28 +66,20 @@ TEST_F(LatencyLoopTest, GuardedLocalModelIsStableAt200msWithJitterAndLoss) {
 
 // The floor at 50 ms with the sweep's 10 ms jitter, the whole path as the sweep runs it
 // (docs/LATENCY.md): force RMS error against the 0-ms run <= 10 % of that run's peak force, here
-// pinned with margin on the sweep's seed (0.077-0.078 measured). With the plain histogram mode
-// (no hysteresis, the client before this round) the commonForce estimate hops from the press's
-// hump to the stroke's, a 1.7x step of the map's gain, and the error exceeds the floor: the
-// negative control shows the pin can fail. Which path shows the hop is itself path-sensitive:
-// on seed 1 the plain run measured 0.103 until session 8's reordered sums in the linearisation
-// (round-off) made it 0.084; on seed 2 it is 0.115 against the default's 0.092, so the control
-// runs there, both modes on the same path.
+// pinned with margin on the sweep's seed (0.077-0.078 measured in Release). What keeps it there
+// is the commonForce estimator's mode hysteresis. Its negative controls, the plain mode hopping
+// between two force humps, are deterministic:
+//   CommonForceEstimator.PlainModeHopsBetweenTwoEqualHumps,
+//   ServoLoop.MapGainIsContinuousAndHoldsBetweenTwoForceHumps.
+// A plain-mode control on this whole path was dropped in session 8: its error is path-sensitive
+// (seed 1: 0.103, then 0.084 after a reordering of the linearisation's sums; seed 2: 0.115 in
+// Release, 0.100 under ASan), so it could not separate the two modes reliably.
 TEST_F(LatencyLoopTest, GuardedLocalModelErrorAt50msWithJitterIsBelowTheFloor) {
-  const auto error = [&](double hysteresis, std::uint64_t seed) {
-    LatencyOptions o;  // the sweep's: whole path
-    o.common_force_hysteresis = hysteresis;
-    o.seed = seed;
-    const auto ref = run_latency_case(scene_, meshes_, {Strategy::local_model_guard, 0, 0, 0}, o);
-    const auto r =
-        run_latency_case(scene_, meshes_, {Strategy::local_model_guard, 0.05, 0.01, 0}, o);
-    EXPECT_TRUE(r.stable) << r.reason;
-    return rms_error_rel(r.device_force, ref.device_force);
-  };
-  EXPECT_LT(error(0, 1), 0.09);  // the client's default, the sweep's seed
-  // Negative control: the plain mode over the floor where the default stays under it.
-  EXPECT_LT(error(0, 2), 0.1);
-  EXPECT_GT(error(1.0, 2), 0.105);
+  LatencyOptions o;  // the sweep's: whole path, seed 1, the client's default hysteresis
+  const auto ref = run_latency_case(scene_, meshes_, {Strategy::local_model_guard, 0, 0, 0}, o);
+  const auto r = run_latency_case(scene_, meshes_, {Strategy::local_model_guard, 0.05, 0.01, 0}, o);
+  EXPECT_TRUE(r.stable) << r.reason;
+  EXPECT_LT(rms_error_rel(r.device_force, ref.device_force), 0.09);
 }
 
 // The naive strategy's failure point (the sweep's, without jitter): passive at 50 ms, net energy
