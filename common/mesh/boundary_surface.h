@@ -1,6 +1,7 @@
 #pragma once
 // The boundary of a tet mesh: faces used by exactly one tetrahedron, oriented outward, with the
-// topology checks collision and rendering rely on (closed, manifold).
+// topology checks collision relies on (watertight: closed and consistently oriented) and the
+// stricter 2-manifold one (no pinched vertex either).
 
 #include "common/mesh/tet_mesh.h"
 

@@ -1,11 +1,12 @@
 #pragma once
-// The repair of pinched vertices: a vertex where parts of a tetrahedral mesh meet at a single
-// point (its tetrahedra fall into several fans that share no face through it), so the boundary
-// surface has separate sheets there and is not a 2-manifold (boundary_surface.h). Meshes made by
-// others have them where two parts touch (SOFA's raptor: 7); collision's inside test needs a
-// manifold surface. The repair gives each fan after the first its own copy of the point, the
-// usual one for surface meshes (one vertex per fan) applied to the tetrahedra: the parts no
-// longer share that node, so a part held only by it comes loose (reported).
+// The repair of pinched vertices where parts of a tetrahedral mesh meet at a single point: the
+// vertex's tetrahedra fall into several fans that share no face through it, so the boundary has
+// separate sheets there (boundary_surface.h). Meshes made by others have them where two parts
+// touch. Each fan after the first gets its own copy of the point, the usual repair of surface
+// meshes (one vertex per fan) applied to the tetrahedra: the parts no longer share that node, so
+// a part held only by it would come loose (reported). A surface that touches itself around
+// tetrahedra that stay face-connected at the vertex is a pinch no split can separate; it is left
+// as it is (still watertight). SOFA's raptor has one of the first kind and six of the second.
 
 #include <vector>
 

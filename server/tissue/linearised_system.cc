@@ -46,6 +46,7 @@ struct UpperTriangle {
 // "y += s * g" out of line, a call per node per constraint (9 % of a mass-point kidney step,
 // perf; docs/PERFORMANCE_TISSUE.md, session 6). Flattening inlines everything these loops call
 // whose body is visible (Eigen's kernels, the constraints' evaluate()).
+//
 // store(c, nodes, scaled gradients) writes row c of the product's cache.
 template <class Constraint, std::size_t N = Constraint::kNodes, class Store>
 [[gnu::flatten]] void linearise_family(std::span<const Constraint> cs, IndexList which,
