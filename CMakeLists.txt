@@ -23,6 +23,13 @@ option(HVSS_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(HVSS_NATIVE_ARCH "Compile for the building machine's CPU (-march=native)" ON)
 option(HVSS_FUZZ "Build the libFuzzer targets of tests/fuzz and only what they need (clang; preset fuzz)" OFF)
 
+# ccache, when the machine has it, makes rebuilds and sibling work trees cheap; never required.
+find_program(HVSS_CCACHE ccache)
+if(HVSS_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${HVSS_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${HVSS_CCACHE})
+endif()
+
 # Executables land in <build>/bin so every preset has the same layout.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
