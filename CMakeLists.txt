@@ -55,6 +55,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(CycloneDDS REQUIRED)
+find_package(pugixml REQUIRED)
 
 # Where the source tree and the read-only reference data live; tests skip what is absent.
 set(HVSS_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Reference data (paper, SOFA meshes)")

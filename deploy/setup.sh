@@ -10,6 +10,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools libddsc0debian # DDS (idlc comes with the tools)
   libprotobuf-dev protobuf-compiler              # scene files and wire payloads
   zlib1g-dev                                     # CRC-32 of the durable trace records
+  libpugixml-dev                                 # XML parser of the VTK .vtu mesh reader
   libspdlog-dev libcli11-dev nlohmann-json3-dev  # logging, command lines, JSON output
   libgtest-dev libgmock-dev libbenchmark-dev     # tests and benchmarks
   clang-14 libclang-rt-14-dev                    # libFuzzer targets (tests/fuzz)

@@ -14,3 +14,5 @@ add_library(hvss_mesh STATIC
   vtu_reader.cc)
 target_include_directories(hvss_mesh PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hvss_mesh PUBLIC Eigen3::Eigen spdlog::spdlog)
+# pugixml parses the VTK XML (.vtu) files; only vtu_reader.cc sees it.
+target_link_libraries(hvss_mesh PRIVATE pugixml::pugixml)

@@ -1,5 +1,6 @@
 #pragma once
 // Base64 decoding for VTK XML inline "binary" DataArrays. Internal to hvss_mesh.
+// Own decoder: RFC 4648 decoders reject VTK's mid-stream padding (below); libb64 skips bad bytes.
 
 #include <cstdint>
 #include <optional>

@@ -5,8 +5,12 @@
 #include "common/mesh/text_cursor.h"
 #include "common/mesh/vtk_cell_types.h"
 
+#include <pugixml.hpp>
+
 #include <algorithm>
+#include <array>
 #include <bit>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -21,16 +25,8 @@ using detail::TextCursor;
 
 std::string str(std::int64_t v) { return std::to_string(v); }
 
-// Just enough XML for VTK files: tags with attributes, comments and processing instructions.
-struct XmlTag {
-  std::string_view name;
-  std::string_view attributes;
-  bool closing = false;
-  bool self_closing = false;
-  std::size_t begin = 0;  // offset of '<'
-  std::size_t end = 0;    // offset one past '>'
-};
-
+// What error messages need: the source name and the original text, whose byte offsets (pugixml's
+// parse error offset, xml_node::offset_debug) become line numbers.
 class Reader {
  public:
   Reader(std::string_view text, std::string_view source) : text_(text), source_(source) {}
@@ -45,106 +41,53 @@ class Reader {
                     std::string(message));
   }
 
-  std::optional<XmlTag> next_tag() {
-    for (;;) {
-      const std::size_t lt = text_.find('<', pos_);
-      if (lt == std::string_view::npos) return std::nullopt;
-      if (text_.substr(lt, 4) == "<!--") {
-        pos_ = skip_past(lt, "-->", "comment");
-        continue;
-      }
-      if (text_.substr(lt, 2) == "<?") {
-        pos_ = skip_past(lt, "?>", "processing instruction");
-        continue;
-      }
-      if (text_.substr(lt, 2) == "<!") {
-        pos_ = skip_past(lt, ">", "declaration");
-        continue;
-      }
-      XmlTag tag;
-      tag.begin = lt;
-      std::size_t p = lt + 1;
-      if (p < text_.size() && text_[p] == '/') {
-        tag.closing = true;
-        ++p;
-      }
-      const std::size_t name_begin = p;
-      while (p < text_.size() && !std::strchr(" \t\r\n/>", text_[p])) ++p;
-      tag.name = text_.substr(name_begin, p - name_begin);
-      // '>' may appear inside a quoted attribute value.
-      const std::size_t attr_begin = p;
-      char quote = 0;
-      while (p < text_.size() && (quote != 0 || text_[p] != '>')) {
-        if (quote != 0 && text_[p] == quote) {
-          quote = 0;
-        } else if (quote == 0 && (text_[p] == '"' || text_[p] == '\'')) {
-          quote = text_[p];
-        }
-        ++p;
-      }
-      if (p >= text_.size())
-        fail(lt, "tag <" + std::string(tag.name) + "> is not closed (truncated file?)");
-      tag.self_closing = p > attr_begin && text_[p - 1] == '/';
-      tag.attributes = text_.substr(attr_begin, p - attr_begin - (tag.self_closing ? 1 : 0));
-      tag.end = p + 1;
-      pos_ = tag.end;
-      return tag;
-    }
+  // offset_debug() is the offset of the element's name (same line as its '<'); it is -1 only for
+  // nodes not taken from the buffer, which a freshly parsed document does not have.
+  [[noreturn]] void fail(const pugi::xml_node& node, std::string_view message) const {
+    const std::ptrdiff_t offset = node.offset_debug();
+    if (offset < 0) throw MeshError(std::string(source_) + ": " + std::string(message));
+    fail(static_cast<std::size_t>(offset), message);
   }
 
-  // Text up to the closing tag; the scanner continues after it.
-  std::string_view element_text(const XmlTag& open, std::string_view closing) {
-    const std::size_t close = text_.find(closing, open.end);
-    if (close == std::string_view::npos) {
-      fail(open.begin, "<" + std::string(open.name) + "> is not closed (truncated file?)");
-    }
-    pos_ = close;
-    return text_.substr(open.end, close - open.end);
-  }
-
-  std::optional<std::string_view> attribute(const XmlTag& tag, std::string_view key) const {
-    std::string_view a = tag.attributes;
-    std::size_t p = 0;
-    while (p < a.size()) {
-      while (p < a.size() && std::strchr(" \t\r\n", a[p])) ++p;
-      const std::size_t name_begin = p;
-      while (p < a.size() && !std::strchr(" \t\r\n=", a[p])) ++p;
-      const std::string_view name = a.substr(name_begin, p - name_begin);
-      while (p < a.size() && std::strchr(" \t\r\n", a[p])) ++p;
-      if (p >= a.size() || a[p] != '=') {
-        if (name.empty()) break;
-        continue;  // attribute without value
-      }
-      ++p;
-      while (p < a.size() && std::strchr(" \t\r\n", a[p])) ++p;
-      if (p >= a.size() || (a[p] != '"' && a[p] != '\''))
-        fail(tag.begin, "malformed attribute in <" + std::string(tag.name) + ">");
-      const char quote = a[p++];
-      const std::size_t value_begin = p;
-      const std::size_t value_end = a.find(quote, p);
-      if (value_end == std::string_view::npos)
-        fail(tag.begin, "unterminated attribute value in <" + std::string(tag.name) + ">");
-      if (name == key) return a.substr(value_begin, value_end - value_begin);
-      p = value_end + 1;
-    }
-    return std::nullopt;
+  std::optional<std::string_view> attribute(const pugi::xml_node& node, const char* key) const {
+    const pugi::xml_attribute a = node.attribute(key);
+    if (!a) return std::nullopt;
+    return std::string_view(a.value());
   }
 
   std::string_view source() const { return source_; }
   std::string_view text() const { return text_; }
 
  private:
-  std::size_t skip_past(std::size_t from, std::string_view end, const char* what) const {
-    const std::size_t p = text_.find(end, from);
-    if (p == std::string_view::npos)
-      fail(from, std::string(what) + " is not closed (truncated file?)");
-    return p + end.size();
-  }
-
   std::string_view text_;
   std::string_view source_;
-  std::size_t pos_ = 0;
 };
+
+// The element still open where parsing stopped: the deepest one of the partly parsed tree whose
+// end tag is not in `parsed` (the text up to that point). VTK files do not nest elements of the
+// same name, so the first "</Name>" after an element's start is its own end tag. They nest six
+// deep at most; the walk stops at kMaxDepth so that a deeply nested hostile file costs no more
+// than that many scans of its text.
+pugi::xml_node innermost_unclosed(const pugi::xml_document& doc, std::string_view parsed) {
+  constexpr int kMaxDepth = 16;
+  pugi::xml_node open;
+  int depth = 0;
+  for (pugi::xml_node n = doc.document_element(); n && depth < kMaxDepth; n = n.last_child()) {
+    if (n.type() != pugi::node_element) break;
+    ++depth;
+    const std::ptrdiff_t at = n.offset_debug();
+    const std::string end_tag = std::string("</") + n.name();
+    std::size_t p = at < 0 ? std::string_view::npos : parsed.find(end_tag, std::size_t(at));
+    while (p != std::string_view::npos) {
+      const std::size_t after = parsed.find_first_not_of(" \t\r\n", p + end_tag.size());
+      if (after != std::string_view::npos && parsed[after] == '>') break;
+      p = parsed.find(end_tag, p + 1);
+    }
+    if (p != std::string_view::npos) break;
+    open = n;
+  }
+  return open;
+}
 
 enum class Scalar { kF32, kF64, kI8, kU8, kI16, kU16, kI32, kU32, kI64, kU64 };
 
@@ -190,10 +133,28 @@ V load(const std::uint8_t* p, bool swap) {
 
 struct ArrayInfo {
   std::string name;  // for messages: "Points", "connectivity"...
-  XmlTag tag;
-  std::string_view text;
-  std::size_t text_offset = 0;
+  pugi::xml_node node;
 };
+
+// The character data of a DataArray: one PCDATA node unless comments or CDATA sections split it,
+// then the pieces joined (their line numbers then count from the first piece). Child elements
+// such as VTK's <InformationKey> are not data.
+std::string_view array_text(const pugi::xml_node& node, std::string& joined, std::size_t& offset) {
+  std::string_view first;
+  int pieces = 0;
+  offset = static_cast<std::size_t>(std::max<std::ptrdiff_t>(node.offset_debug(), 0));
+  for (const pugi::xml_node& child : node.children()) {
+    if (child.type() != pugi::node_pcdata && child.type() != pugi::node_cdata) continue;
+    if (pieces++ == 0) {
+      first = child.value();
+      offset = static_cast<std::size_t>(std::max<std::ptrdiff_t>(child.offset_debug(), 0));
+    } else {
+      if (pieces == 2) joined = first;
+      joined += child.value();
+    }
+  }
+  return pieces > 1 ? std::string_view(joined) : first;
+}
 
 struct FileInfo {
   bool swap = false;            // file byte order differs from ours
@@ -203,21 +164,23 @@ struct FileInfo {
 // Decodes a DataArray into doubles (points) or int64 (cells): one template for both keeps the
 // ASCII and binary paths identical for every element type.
 template <class T>
-std::vector<T> decode(Reader& r, const FileInfo& file, const ArrayInfo& a) {
-  const std::string_view type_name = r.attribute(a.tag, "type").value_or("");
+std::vector<T> decode(const Reader& r, const FileInfo& file, const ArrayInfo& a) {
+  const std::string_view type_name = r.attribute(a.node, "type").value_or("");
   const auto type = scalar_type(type_name);
   if (!type) {
-    r.fail(a.tag.begin,
-           "DataArray '" + a.name + "': unsupported type '" + std::string(type_name) + "'");
+    r.fail(a.node, "DataArray '" + a.name + "': unsupported type '" + std::string(type_name) + "'");
   }
   if (std::is_integral_v<T> && (*type == Scalar::kF32 || *type == Scalar::kF64)) {
-    r.fail(a.tag.begin,
+    r.fail(a.node,
            "DataArray '" + a.name + "' must have an integer type, not " + std::string(type_name));
   }
-  const std::string_view format = r.attribute(a.tag, "format").value_or("ascii");
+  const std::string_view format = r.attribute(a.node, "format").value_or("ascii");
+  std::string joined;
+  std::size_t text_offset = 0;
+  const std::string_view text = array_text(a.node, joined, text_offset);
   std::vector<T> values;
   if (format == "ascii") {
-    TextCursor cur(a.text, r.source(), r.line_at(a.text_offset));
+    TextCursor cur(text, r.source(), r.line_at(text_offset));
     const std::string what = "DataArray '" + a.name + "' value";
     while (!cur.at_end()) {
       if constexpr (std::is_integral_v<T>) {
@@ -229,17 +192,17 @@ std::vector<T> decode(Reader& r, const FileInfo& file, const ArrayInfo& a) {
     return values;
   }
   if (format == "appended") {
-    r.fail(a.tag.begin, "DataArray '" + a.name +
-                            "' uses appended data (format=\"appended\"), which is not supported; "
-                            "save the file with ascii or inline binary DataArrays");
+    r.fail(a.node, "DataArray '" + a.name +
+                       "' uses appended data (format=\"appended\"), which is not supported; "
+                       "save the file with ascii or inline binary DataArrays");
   }
   if (format != "binary") {
-    r.fail(a.tag.begin, "DataArray '" + a.name + "': unknown format '" + std::string(format) + "'");
+    r.fail(a.node, "DataArray '" + a.name + "': unknown format '" + std::string(format) + "'");
   }
-  const auto bytes = detail::decode_base64(a.text);
-  if (!bytes) r.fail(a.text_offset, "DataArray '" + a.name + "': invalid base64 data");
+  const auto bytes = detail::decode_base64(text);
+  if (!bytes) r.fail(text_offset, "DataArray '" + a.name + "': invalid base64 data");
   if (bytes->size() < file.header_size) {
-    r.fail(a.text_offset,
+    r.fail(text_offset,
            "DataArray '" + a.name + "': binary data shorter than its size header (truncated?)");
   }
   const std::uint64_t payload = file.header_size == 4
@@ -247,15 +210,15 @@ std::vector<T> decode(Reader& r, const FileInfo& file, const ArrayInfo& a) {
                                     : load<std::uint64_t>(bytes->data(), file.swap);
   const std::size_t size = scalar_size(*type);
   if (payload > bytes->size() - file.header_size) {
-    r.fail(a.text_offset, "DataArray '" + a.name + "': header announces " +
-                              str(std::int64_t(payload)) + " bytes but only " +
-                              str(std::int64_t(bytes->size() - file.header_size)) +
-                              " follow (truncated?)");
+    r.fail(text_offset, "DataArray '" + a.name + "': header announces " +
+                            str(std::int64_t(payload)) + " bytes but only " +
+                            str(std::int64_t(bytes->size() - file.header_size)) +
+                            " follow (truncated?)");
   }
   if (payload % size != 0) {
-    r.fail(a.text_offset, "DataArray '" + a.name + "': " + str(std::int64_t(payload)) +
-                              " bytes is not a whole number of " + std::string(type_name) +
-                              " values");
+    r.fail(text_offset, "DataArray '" + a.name + "': " + str(std::int64_t(payload)) +
+                            " bytes is not a whole number of " + std::string(type_name) +
+                            " values");
   }
   const std::size_t n = payload / size;
   values.reserve(n);
@@ -301,121 +264,143 @@ std::vector<T> decode(Reader& r, const FileInfo& file, const ArrayInfo& a) {
   return values;
 }
 
-std::int64_t count_attribute(Reader& r, const XmlTag& tag, std::string_view key) {
-  const auto value = r.attribute(tag, key);
+std::int64_t count_attribute(const Reader& r, const pugi::xml_node& piece, const char* key) {
+  const auto value = r.attribute(piece, key);
   std::int64_t n = 0;
   if (!value || !detail::parse_int(*value, n) || n < 0 || n > INT32_MAX) {
-    r.fail(tag.begin, "<Piece> needs a valid " + std::string(key) + " attribute");
+    r.fail(piece, "<Piece> needs a valid " + std::string(key) + " attribute");
   }
   return n;
+}
+
+// The <VTKFile> attributes this reader depends on.
+FileInfo check_root(const Reader& r, const pugi::xml_node& root) {
+  if (std::string_view(root.name()) != "VTKFile")
+    r.fail(root, "not a VTK XML file (root element must be <VTKFile>)");
+  const std::string_view type = r.attribute(root, "type").value_or("");
+  if (type != "UnstructuredGrid") {
+    r.fail(root,
+           "VTK XML type '" + std::string(type) + "' is not supported (need UnstructuredGrid)");
+  }
+  if (const auto compressor = r.attribute(root, "compressor"); compressor && !compressor->empty())
+    r.fail(root, "compressed VTK XML data (" + std::string(*compressor) + ") is not supported");
+  FileInfo file;
+  const std::string_view order = r.attribute(root, "byte_order").value_or("LittleEndian");
+  if (order != "LittleEndian" && order != "BigEndian")
+    r.fail(root, "unknown byte_order '" + std::string(order) + "'");
+  file.swap = (order == "BigEndian") != (std::endian::native == std::endian::big);
+  const std::string_view header = r.attribute(root, "header_type").value_or("UInt32");
+  if (header == "UInt64") {
+    file.header_size = 8;
+  } else if (header != "UInt32") {
+    r.fail(root, "unsupported header_type '" + std::string(header) + "'");
+  }
+  return file;
+}
+
+// Parses the XML into doc and returns the checked <VTKFile> attributes; throws MeshError with the
+// line of a syntax error, or the element a truncated file ends inside.
+FileInfo parse_document(const Reader& r, pugi::xml_document& doc) {
+  const std::string_view text = r.text();
+  // <AppendedData> holds raw bytes, which are not XML; the reader rejects appended arrays anyway,
+  // so only the part before it is parsed, and that part ends with elements left open.
+  std::size_t xml_size = text.size();
+  const std::size_t appended = text.find("<AppendedData");
+  if (appended != std::string_view::npos) xml_size = appended;
+  const pugi::xml_parse_result result =
+      doc.load_buffer(text.data(), xml_size, pugi::parse_default, pugi::encoding_utf8);
+  const bool open_at_cut = appended != std::string_view::npos &&
+                           result.status == pugi::status_end_element_mismatch &&
+                           static_cast<std::size_t>(result.offset) + 1 >= xml_size;
+  const pugi::xml_node root = doc.document_element();
+  // The root's start tag is complete when the parser went past it; its attributes are then
+  // checked first, as a wrong kind of file says more than where that file is broken.
+  const bool root_read =
+      root && (result || result.status == pugi::status_end_element_mismatch || root.first_child());
+  if (!result && !open_at_cut) {
+    if (result.status == pugi::status_out_of_memory) {
+      throw MeshError(std::string(r.source()) + ": out of memory while parsing the XML");
+    }
+    if (root_read) (void)check_root(r, root);
+    const auto offset = static_cast<std::size_t>(std::max<std::ptrdiff_t>(result.offset, 0));
+    // pugixml reports the end of the text (its last byte) for a file cut short.
+    if (offset + 1 >= xml_size) {
+      const pugi::xml_node open = innermost_unclosed(doc, text.substr(0, xml_size));
+      if (!open || open == root) r.fail(offset, "file ends before </VTKFile> (truncated file?)");
+      r.fail(open, "file ends before </VTKFile>: <" + std::string(open.name()) +
+                       "> is not closed (truncated file?)");
+    }
+    if (result.status == pugi::status_end_element_mismatch) {
+      // The offset is that of the end tag's name.
+      const std::string_view rest = text.substr(offset);
+      const std::string end_tag(rest.substr(0, rest.find_first_of(" \t\r\n>")));
+      const pugi::xml_node open = innermost_unclosed(doc, text.substr(0, offset));
+      if (open) {
+        r.fail(offset, "end tag </" + end_tag + "> does not match <" + open.name() + "> at line " +
+                           std::to_string(r.line_at(std::size_t(open.offset_debug()))));
+      }
+      r.fail(offset, "end tag </" + end_tag + "> has no matching start tag");
+    }
+    std::string why = result.description();
+    if (!why.empty()) why[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(why[0])));
+    r.fail(offset, "malformed XML: " + why);
+  }
+  if (!root) r.fail(0, "not a VTK XML file (no <VTKFile> element)");
+  return check_root(r, root);
 }
 
 }  // namespace
 
 LoadedMesh read_vtu(std::string_view content, std::string_view source_name) {
-  Reader r(content, source_name);
+  const Reader r(content, source_name);
+  pugi::xml_document doc;
+  const FileInfo file = parse_document(r, doc);
   LoadedMesh out;
   out.report.format = "vtu";
-  FileInfo file;
-  bool have_root = false;
-  bool closed_root = false;
-  int pieces = 0;
-  std::size_t piece_offset = 0;
-  std::int64_t declared_points = 0;
-  std::int64_t declared_cells = 0;
-  enum class Section { kOther, kPoints, kCells } section = Section::kOther;
-  std::optional<ArrayInfo> points, connectivity, offsets, types;
+  const pugi::xml_node root = doc.document_element();
+  const pugi::xml_node grid = root.child("UnstructuredGrid");
+  if (!grid) r.fail(root, "no <UnstructuredGrid> in <VTKFile>");
+  const pugi::xml_node piece = grid.child("Piece");
+  if (!piece) r.fail(grid, "no <Piece> in <UnstructuredGrid>");
+  if (const pugi::xml_node second = piece.next_sibling("Piece"))
+    r.fail(second, "files with more than one <Piece> are not supported");
+  const std::int64_t declared_points = count_attribute(r, piece, "NumberOfPoints");
+  const std::int64_t declared_cells = count_attribute(r, piece, "NumberOfCells");
 
-  while (auto tag = r.next_tag()) {
-    if (!have_root) {
-      if (tag->name != "VTKFile" || tag->closing)
-        r.fail(tag->begin, "not a VTK XML file (root element must be <VTKFile>)");
-      have_root = true;
-      const std::string_view type = r.attribute(*tag, "type").value_or("");
-      if (type != "UnstructuredGrid") {
-        r.fail(tag->begin,
-               "VTK XML type '" + std::string(type) + "' is not supported (need UnstructuredGrid)");
-      }
-      if (const auto compressor = r.attribute(*tag, "compressor");
-          compressor && !compressor->empty()) {
-        r.fail(tag->begin,
-               "compressed VTK XML data (" + std::string(*compressor) + ") is not supported");
-      }
-      const std::string_view order = r.attribute(*tag, "byte_order").value_or("LittleEndian");
-      if (order != "LittleEndian" && order != "BigEndian")
-        r.fail(tag->begin, "unknown byte_order '" + std::string(order) + "'");
-      file.swap = (order == "BigEndian") != (std::endian::native == std::endian::big);
-      const std::string_view header = r.attribute(*tag, "header_type").value_or("UInt32");
-      if (header == "UInt64") {
-        file.header_size = 8;
-      } else if (header != "UInt32") {
-        r.fail(tag->begin, "unsupported header_type '" + std::string(header) + "'");
-      }
-      continue;
-    }
-    if (tag->name == "VTKFile" && tag->closing) {
-      closed_root = true;
-      break;
-    }
-    if (tag->name == "AppendedData") {
-      // Raw bytes follow that must not be scanned as XML; appended arrays are rejected below.
-      closed_root = true;
-      break;
-    }
-    if (tag->name == "Piece" && !tag->closing) {
-      if (++pieces > 1) r.fail(tag->begin, "files with more than one <Piece> are not supported");
-      piece_offset = tag->begin;
-      declared_points = count_attribute(r, *tag, "NumberOfPoints");
-      declared_cells = count_attribute(r, *tag, "NumberOfCells");
-    } else if (tag->name == "Points" || tag->name == "Cells") {
-      const Section s = tag->name == "Points" ? Section::kPoints : Section::kCells;
-      section = tag->closing ? Section::kOther : s;
-    } else if (tag->name == "DataArray" && !tag->closing) {
-      if (pieces == 0) r.fail(tag->begin, "DataArray outside a <Piece>");
-      ArrayInfo a;
-      a.tag = *tag;
-      if (!tag->self_closing) {
-        a.text = r.element_text(*tag, "</DataArray");
-        a.text_offset = tag->end;
-      }
-      const std::string name(r.attribute(*tag, "Name").value_or(""));
-      if (section == Section::kPoints && !points) {
-        a.name = "Points";
-        points = a;
-      } else if (section == Section::kCells) {
-        a.name = name;
-        if (name == "connectivity") connectivity = a;
-        if (name == "offsets") offsets = a;
-        if (name == "types") types = a;
-      }
-    }
-  }
-  if (!have_root) r.fail(0, "not a VTK XML file (no <VTKFile> element)");
-  if (pieces == 0) r.fail(content.size(), "no <Piece> in the file (truncated?)");
-  if (!points) r.fail(piece_offset, "no Points DataArray in the <Piece>");
+  const pugi::xml_node points_node = piece.child("Points").child("DataArray");
+  if (!points_node) r.fail(piece, "no Points DataArray in the <Piece>");
+  const ArrayInfo points{"Points", points_node};
+  const pugi::xml_node cells = piece.child("Cells");
+  const auto cell_array = [&](const char* name) -> std::optional<ArrayInfo> {
+    const pugi::xml_node n = cells.find_child_by_attribute("DataArray", "Name", name);
+    if (!n) return std::nullopt;
+    return ArrayInfo{name, n};
+  };
+  const auto connectivity = cell_array("connectivity");
+  const auto offsets = cell_array("offsets");
+  const auto types = cell_array("types");
   if (!connectivity || !offsets || !types) {
-    r.fail(piece_offset, "<Cells> needs connectivity, offsets and types DataArrays");
+    r.fail(cells ? cells : piece, "<Cells> needs connectivity, offsets and types DataArrays");
   }
   const std::int64_t components = [&] {
     std::int64_t c = 1;
-    const auto v = r.attribute(points->tag, "NumberOfComponents");
+    const auto v = r.attribute(points.node, "NumberOfComponents");
     if (!v || !detail::parse_int(*v, c)) c = 1;
     return c;
   }();
-  if (components != 3)
-    r.fail(points->tag.begin, "Points DataArray must have NumberOfComponents=\"3\"");
+  if (components != 3) r.fail(points.node, "Points DataArray must have NumberOfComponents=\"3\"");
 
-  const auto xyz = decode<double>(r, file, *points);
+  const auto xyz = decode<double>(r, file, points);
   if (static_cast<std::int64_t>(xyz.size()) != 3 * declared_points) {
-    r.fail(points->tag.begin, "Points DataArray has " + str(std::int64_t(xyz.size())) +
-                                  " values but NumberOfPoints=" + str(declared_points) + " needs " +
-                                  str(3 * declared_points) + " (wrong counts)");
+    r.fail(points.node, "Points DataArray has " + str(std::int64_t(xyz.size())) +
+                            " values but NumberOfPoints=" + str(declared_points) + " needs " +
+                            str(3 * declared_points) + " (wrong counts)");
   }
   out.mesh.points.reserve(static_cast<std::size_t>(declared_points));
   for (std::size_t i = 0; i < xyz.size(); i += 3) {
     const Eigen::Vector3d p(xyz[i], xyz[i + 1], xyz[i + 2]);
     if (!p.allFinite())
-      r.fail(points->tag.begin, "point " + str(std::int64_t(i / 3)) + ": NaN/Inf coordinate");
+      r.fail(points.node, "point " + str(std::int64_t(i / 3)) + ": NaN/Inf coordinate");
     out.mesh.points.push_back(p);
   }
 
@@ -425,35 +410,33 @@ LoadedMesh read_vtu(std::string_view content, std::string_view source_name) {
   for (const auto* a : {&offs, &cell_types}) {
     if (static_cast<std::int64_t>(a->size()) != declared_cells) {
       const ArrayInfo& info = a == &offs ? *offsets : *types;
-      r.fail(info.tag.begin, "DataArray '" + info.name + "' has " + str(std::int64_t(a->size())) +
-                                 " values but NumberOfCells=" + str(declared_cells) +
-                                 " (wrong counts)");
+      r.fail(info.node, "DataArray '" + info.name + "' has " + str(std::int64_t(a->size())) +
+                            " values but NumberOfCells=" + str(declared_cells) + " (wrong counts)");
     }
   }
   std::int64_t begin = 0;
   for (std::size_t c = 0; c < offs.size(); ++c) {
     const std::int64_t end = offs[c];
     if (end < begin || end > static_cast<std::int64_t>(conn.size())) {
-      r.fail(offsets->tag.begin, "cell " + str(std::int64_t(c)) + ": offset " + str(end) +
-                                     " is outside the connectivity array of " +
-                                     str(std::int64_t(conn.size())) +
-                                     " values (wrong counts or truncated connectivity)");
+      r.fail(offsets->node, "cell " + str(std::int64_t(c)) + ": offset " + str(end) +
+                                " is outside the connectivity array of " +
+                                str(std::int64_t(conn.size())) +
+                                " values (wrong counts or truncated connectivity)");
     }
     const std::int64_t size = end - begin;
     const std::int64_t type = cell_types[c];
     if (type == detail::kVtkTetra || type == detail::kVtkTriangle) {
       const std::int64_t expected = type == detail::kVtkTetra ? 4 : 3;
       if (size != expected) {
-        r.fail(offsets->tag.begin, "cell " + str(std::int64_t(c)) + ": type " + str(type) +
-                                       " needs " + str(expected) + " points, has " + str(size));
+        r.fail(offsets->node, "cell " + str(std::int64_t(c)) + ": type " + str(type) + " needs " +
+                                  str(expected) + " points, has " + str(size));
       }
       std::array<Index, 4> ids{};
       for (std::int64_t k = 0; k < expected; ++k) {
         const std::int64_t id = conn[static_cast<std::size_t>(begin + k)];
         if (id < 0 || id >= declared_points) {
-          r.fail(connectivity->tag.begin, "cell " + str(std::int64_t(c)) + ": point index " +
-                                              str(id) + " out of range (" + str(declared_points) +
-                                              " points)");
+          r.fail(connectivity->node, "cell " + str(std::int64_t(c)) + ": point index " + str(id) +
+                                         " out of range (" + str(declared_points) + " points)");
         }
         ids[static_cast<std::size_t>(k)] = static_cast<Index>(id);
       }
@@ -468,11 +451,9 @@ LoadedMesh read_vtu(std::string_view content, std::string_view source_name) {
     begin = end;
   }
   if (begin != static_cast<std::int64_t>(conn.size())) {
-    r.fail(connectivity->tag.begin, "connectivity has " + str(std::int64_t(conn.size())) +
-                                        " values but the offsets use " + str(begin) +
-                                        " (wrong counts)");
+    r.fail(connectivity->node, "connectivity has " + str(std::int64_t(conn.size())) +
+                                   " values but the offsets use " + str(begin) + " (wrong counts)");
   }
-  if (!closed_root) r.fail(content.size(), "file ends before </VTKFile> (truncated file?)");
   return out;
 }
 

@@ -213,6 +213,11 @@ TEST(MeshVtu, Errors) {
   expect_error(whole.substr(0, whole.find("</Cells>")), {"before </VTKFile>", "truncated"},
                "bad.vtu");
   expect_error(whole.substr(0, whole.find("4 8 11")), {"not closed (truncated file?)"}, "bad.vtu");
+  // Malformed XML: the line of the bad end tag and the element it should close.
+  std::string mismatch = whole;
+  mismatch.replace(mismatch.find("</Points>"), 9, "</Pointz>");
+  expect_error(mismatch, {"bad.vtu:11:", "end tag </Pointz> does not match <Points> at line 7"},
+               "bad.vtu");
   expect_error("<VTKFile type=\"PolyData\">", {"type 'PolyData' is not supported"}, "bad.vtu");
 }
 
