@@ -22,7 +22,11 @@ function(hvss_add_test)
     HVSS_SHARED_DIR="${HVSS_SHARED_DIR}"
     HVSS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   set_target_properties(${T_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  # NO_PRETTY_VALUES: a parameterised case is registered under its gtest name (every
+  # INSTANTIATE_TEST_SUITE_P names its cases by their values), not with the "# GetParam() = ..."
+  # dump CMake would otherwise append to it.
   gtest_discover_tests(${T_NAME}
+    NO_PRETTY_VALUES
     DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
 endfunction()

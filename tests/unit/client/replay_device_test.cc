@@ -26,7 +26,12 @@ Eigen::Vector3d wiggle(double t) { return {0.02 * std::sin(3 * t), -0.01 * t, 0.
 // Both trace formats (trace_writer.h): CSV for *.csv, durable records for any other name.
 class ReplayDeviceFormats : public testing::TestWithParam<const char*> {};
 INSTANTIATE_TEST_SUITE_P(Trace, ReplayDeviceFormats,
-                         testing::Values("trace.csv", "trace.hvsstrace"));
+                         testing::Values("trace.csv", "trace.hvsstrace"),
+                         [](const auto& info) {  // the file name: trace_csv, trace_hvsstrace
+                           std::string name = info.param;
+                           for (char& c : name) c = c == '.' ? '_' : c;
+                           return name;
+                         });
 
 TEST_P(ReplayDeviceFormats, ReadsBackATraceTheServoLoopWrote) {
   const auto file = temp_file(GetParam());

@@ -114,7 +114,12 @@ TEST_P(MeshPinchedSofa, RepairLeavesAWatertightSurfaceAroundTheSameVolume) {
 
 INSTANTIATE_TEST_SUITE_P(Sofa, MeshPinchedSofa,
                          ::testing::Values(SofaPinches{"Bunny.vtk", 2, 0, 2},
-                                           SofaPinches{"raptorTetra_19409.vtu", 7, 1, 6}));
+                                           SofaPinches{"raptorTetra_19409.vtu", 7, 1, 6}),
+                         [](const auto& info) {  // the file: Bunny_vtk, raptorTetra_19409_vtu
+                           std::string name = info.param.file;
+                           for (char& c : name) c = c == '.' ? '_' : c;
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace hvss::mesh

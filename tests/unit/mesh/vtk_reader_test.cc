@@ -175,7 +175,12 @@ TEST_P(MeshVtuBinary, DecodesInlineBase64) {
 }
 
 INSTANTIATE_TEST_SUITE_P(ByteOrderAndHeader, MeshVtuBinary,
-                         ::testing::Combine(::testing::Bool(), ::testing::Bool()));
+                         ::testing::Combine(::testing::Bool(), ::testing::Bool()),
+                         [](const auto& info) {  // e.g. BigEndian_UInt64Header
+                           return std::string(std::get<0>(info.param) ? "BigEndian"
+                                                                      : "LittleEndian") +
+                                  (std::get<1>(info.param) ? "_UInt64Header" : "_UInt32Header");
+                         });
 
 TEST(MeshVtu, Errors) {
   // Wrong point count (what SOFA's broken Armadillo does).

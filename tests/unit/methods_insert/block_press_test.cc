@@ -223,12 +223,33 @@ TEST_P(MethodPairing, PressAndWithdrawStaysFiniteAndEndsWithoutForce) {
               peak, 1e3 * peak_displacement);
 }
 
+// Test names from the enum names: DEFORMATION_INSERT_SPRING with FORCE_PENALTY is
+// InsertSpring_PenaltyForce.
+std::string pairing_name(const testing::TestParamInfo<Pairing>& info) {
+  const auto camel = [](const std::string& enum_name) {
+    std::string out;
+    bool word_start = true;
+    for (const char c : enum_name.substr(enum_name.find('_') + 1)) {
+      if (c == '_') {
+        word_start = true;
+        continue;
+      }
+      out += word_start || c < 'A' || c > 'Z' ? c : static_cast<char>(c - 'A' + 'a');
+      word_start = false;
+    }
+    return out;
+  };
+  return camel(hvss::v1::DeformationMethod_Name(info.param.deformation)) + "_" +
+         camel(hvss::v1::ForceMethod_Name(info.param.force)) + "Force";
+}
+
 INSTANTIATE_TEST_SUITE_P(
     NewMethods, MethodPairing,
     testing::Values(Pairing{hvss::v1::DEFORMATION_INSERT_SPRING, hvss::v1::FORCE_INSERT_SPRING},
                     Pairing{hvss::v1::DEFORMATION_INSERT_SPRING, hvss::v1::FORCE_DEFORMABLE_MODEL},
                     Pairing{hvss::v1::DEFORMATION_INSERT_SPRING, hvss::v1::FORCE_PENALTY},
                     Pairing{hvss::v1::DEFORMATION_PENALTY, hvss::v1::FORCE_INSERT_SPRING},
-                    Pairing{hvss::v1::DEFORMATION_PENALTY, hvss::v1::FORCE_DEFORMABLE_MODEL}));
+                    Pairing{hvss::v1::DEFORMATION_PENALTY, hvss::v1::FORCE_DEFORMABLE_MODEL}),
+    pairing_name);
 
 }  // namespace

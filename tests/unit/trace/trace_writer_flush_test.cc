@@ -30,7 +30,12 @@ hvss::servo::TraceRow row(std::uint64_t k) {
 }
 
 class TraceWriterFlush : public testing::TestWithParam<const char*> {};
-INSTANTIATE_TEST_SUITE_P(Formats, TraceWriterFlush, testing::Values("flush.trace", "flush.csv"));
+INSTANTIATE_TEST_SUITE_P(Formats, TraceWriterFlush, testing::Values("flush.trace", "flush.csv"),
+                         [](const auto& info) {  // the file name: flush_trace, flush_csv
+                           std::string name = info.param;
+                           for (char& c : name) c = c == '.' ? '_' : c;
+                           return name;
+                         });
 
 TEST_P(TraceWriterFlush, RowsReachTheFileWhileTheWriterIsOpen) {
   const auto file =
