@@ -175,7 +175,12 @@ TEST_P(MeshVtuBinary, DecodesInlineBase64) {
 }
 
 INSTANTIATE_TEST_SUITE_P(ByteOrderAndHeader, MeshVtuBinary,
-                         ::testing::Combine(::testing::Bool(), ::testing::Bool()));
+                         ::testing::Combine(::testing::Bool(), ::testing::Bool()),
+                         [](const auto& info) {  // e.g. BigEndian_UInt64Header
+                           return std::string(std::get<0>(info.param) ? "BigEndian"
+                                                                      : "LittleEndian") +
+                                  (std::get<1>(info.param) ? "_UInt64Header" : "_UInt32Header");
+                         });
 
 TEST(MeshVtu, Errors) {
   // Wrong point count (what SOFA's broken Armadillo does).
@@ -213,6 +218,11 @@ TEST(MeshVtu, Errors) {
   expect_error(whole.substr(0, whole.find("</Cells>")), {"before </VTKFile>", "truncated"},
                "bad.vtu");
   expect_error(whole.substr(0, whole.find("4 8 11")), {"not closed (truncated file?)"}, "bad.vtu");
+  // Malformed XML: the line of the bad end tag and the element it should close.
+  std::string mismatch = whole;
+  mismatch.replace(mismatch.find("</Points>"), 9, "</Pointz>");
+  expect_error(mismatch, {"bad.vtu:11:", "end tag </Pointz> does not match <Points> at line 7"},
+               "bad.vtu");
   expect_error("<VTKFile type=\"PolyData\">", {"type 'PolyData' is not supported"}, "bad.vtu");
 }
 
