@@ -1,6 +1,7 @@
 // The FEM tier's Hertz floor (issue #6) on a cheaper version of `hvss-bench hertz`: the same
 // scene (scenes/hertz_block.pbtxt) run as the server runs it, on the coarser test mesh
-// (scenes/meshes/hertz_block_test.msh, 21 269 tetrahedra instead of 32 892) and three depths in
+// (scenes/meshes/hertz_block_test.msh, 21 269 tetrahedra instead of 32 892) and three depths (two
+// under the sanitizers, tests/support/reduced_size.h) in
 // the upper half of the range (d/R 0.05-0.1, where that mesh resolves the contact). Floor:
 // within 10 % of Hertz at every depth, fitted exponent 1.5 +- 0.15 (measured on this version:
 // ~+4.5..+7 %, ~1.46; the full range on the bench mesh in docs/RESULTS.md). It fails if the
@@ -13,6 +14,7 @@
 
 #include "bench/hvss_bench/hertz.h"
 #include "server/scene/scene_loader.h"
+#include "tests/support/reduced_size.h"
 
 namespace hvss::bench {
 namespace {
@@ -37,13 +39,13 @@ TEST(HertzFloor, CorotationalFemMeetsHertzOnTheTestMesh) {
   HertzOptions o;
   o.min_depth_ratio = 0.05;
   o.max_depth_ratio = 0.1;
-  o.depths = 3;
+  o.depths = hvss::test::reduced_size() ? 2 : 3;  // d/R 0.05 and 0.1 under the sanitizers
   const HertzResult result = run_hertz(scene, {v1::COROTATIONAL_FEM}, o);
   ASSERT_EQ(result.runs.size(), 1u);
   const HertzRun& fem = result.runs[0];
   std::printf("%s", format_table(result).c_str());
   EXPECT_TRUE(fem.settled);
-  ASSERT_EQ(fem.samples.size(), 3u);
+  ASSERT_EQ(fem.samples.size(), static_cast<std::size_t>(o.depths));
   EXPECT_LT(fem.rel_error, 0.10);
   EXPECT_NEAR(fem.exponent, 1.5, 0.15);
 }

@@ -9,6 +9,7 @@
 #include "server/scene/scene_loader.h"
 #include "server/scene/scene_meshes.h"
 #include "tests/unit/methods_contact/block_fixture.h"
+#include "tests/support/reduced_size.h"
 
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
@@ -20,7 +21,8 @@ namespace {
 
 TEST(KidneyContactSurface, NoPenetrationAfterAnyStep) {
   spdlog::set_level(spdlog::level::warn);
-  auto scene = hvss::scene::load_scene(std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt");
+  auto scene = hvss::test::at_test_size(
+      hvss::scene::load_scene(std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt"));
   scene.mutable_methods()->set_deformation(hvss::v1::DEFORMATION_CONTACT_SURFACE);
   scene.mutable_methods()->set_force(hvss::v1::FORCE_PENALTY);
   auto tissue = hvss::scene::build_tissue_scene(scene, hvss::scene::load_scene_meshes(scene));

@@ -8,6 +8,7 @@
 #include "server/scene/scene_loader.h"
 #include "server/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
+#include "tests/support/reduced_size.h"
 
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
@@ -28,7 +29,7 @@ class KidneyScene : public testing::Test {
  protected:
   void SetUp() override {
     spdlog::set_level(spdlog::level::warn);
-    scene_ = hvss::scene::load_scene(kScene);
+    scene_ = hvss::test::at_test_size(hvss::scene::load_scene(kScene));
     scene_.mutable_methods()->set_deformation(hvss::v1::DEFORMATION_PENALTY);
     scene_.mutable_methods()->set_force(hvss::v1::FORCE_PENALTY);
   }

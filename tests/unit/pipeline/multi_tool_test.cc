@@ -7,6 +7,7 @@
 #include "server/scene/scene_loader.h"
 #include "server/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
+#include "tests/support/reduced_size.h"
 
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
@@ -24,7 +25,7 @@ const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.
 
 hvss::v1::Scene scene_with(hvss::v1::DeformationMethod d, hvss::v1::ForceMethod f) {
   spdlog::set_level(spdlog::level::warn);
-  auto scene = hvss::scene::load_scene(kScene);
+  auto scene = hvss::test::at_test_size(hvss::scene::load_scene(kScene));
   scene.mutable_methods()->set_deformation(d);
   scene.mutable_methods()->set_force(f);
   return scene;
