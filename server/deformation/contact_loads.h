@@ -1,5 +1,5 @@
 #pragma once
-// The contact loads of one server step, summed over every tool (multi-seat, issue #4/#7).
+// The contact loads of one server step, summed over every tool (one per seat, docs/MULTISEAT.md).
 //
 // Each tool's deformation method adds its node loads here instead of setting them on the model;
 // the server step then sets the sums once (commit). Two tools that touch the same node thus add

@@ -37,7 +37,7 @@ std::vector<std::pair<int, int>> tool_bodies(const ContactFrame& frame,
   return out;
 }
 
-// Inelastic placement (header, step 3): keep the velocity but the part towards the tool.
+// Inelastic placement (resolve_onto_tool, step 3): keep the velocity but the part towards the tool.
 void place(tissue::MassPointModel& model, int node, const Eigen::Vector3d& position,
            const Eigen::Vector3d& out_of_tool) {
   Eigen::Vector3d v = model.velocities()[node];

@@ -1,76 +1,10 @@
 #pragma once
 // Contact-surface deformation (Spillmann & Teschner 2005, "Contact surface computation for
-// coarsely sampled deformable objects"), for our rigid sphere tool.
-//
-// Spillmann & Teschner place a contact surface inside the intersection volume of two deformable
-// objects, between their surfaces, and move the penetrating points of both sides onto it; where it
-// lies between the two is set by the objects' relative stiffness, so each side takes its share of
-// the penetration. Our tool is rigid (infinitely stiff): its share is zero, the contact surface
-// coincides with the tool's own surface (the sphere of the collision radius; the rendered tool
-// mesh is inscribed in it, so clearing the sphere also clears the rendered tool), and the tissue
-// takes the whole correction:
-//   1. every tissue node inside the sphere is moved onto it radially — for a sphere the closest
-//      point of the contact surface, i.e. the least displacement that resolves the node;
-//   2. coarse sampling (their Sec. 1, the reason for the paper): a face can still cut into the
-//      sphere while all its vertices are outside. Its closest point q (barycentric b) is at depth
-//      d = R - |q - c| along n = (q - c)/|q - c|; the vertices move by the least-norm correction
-//      that carries q onto the sphere, dx_k = b_k d n / sum_j b_j^2 (sum_k b_k dx_k = d n). With
-//      all three vertices free this translates the face by d n, which clears it exactly (a convex
-//      set translated away from c along its closest-point direction ends at distance |q-c| + d).
-//      Fixed vertices get weight 0 and the free ones take the correction.
-//   3. a node moved by a correction keeps its velocity except the part that would carry it back
-//      into the tool, v' = v - min(0, v·n) n (an inelastic contact with the tool), so the
-//      kinematic placement neither injects energy nor drives the node back in on the next step.
-// Nodes and faces are passed over until nothing penetrates by more than the tolerance: moving a
-// face's vertices can bring a neighbouring face in.
-//
-// Where the resolved points end: ON the contact surface means touching it, and a touching point
-// must stay in the contact set. The resolved position is therefore the sphere radius MINUS a small
-// margin (1 um, a tenth of the tolerance): the collision detector of the next step reports every
-// held point as a contact of depth `margin`, so the contact set is the set of points the tool
-// holds, stable from step to step while the tool rests or slides. (Issue #3: with the points a
-// hair OUTSIDE the sphere, a resting tool had no contact at all and a sliding one only the points
-// it had just moved into, so the contact set, the deformable-model force summed over it and the
-// insert-spring candidates flickered between "everything" and "nothing": 18.7 N spikes.) Only
-// points deeper than 2 margins are moved, so a held point is not re-placed every step (no
-// rounding jitter) and nothing penetrates by more than 2 um, well inside the tolerance; a held
-// point the tissue pulls away from the tool leaves the contact set on its own (unilateral).
-//
-// Internal forces and the hold (issue #3): placing a node only sets its position. During the
-// tissue sub-steps the compressed tissue pushed the placed nodes straight back into the tool, and
-// the next placement removed that motion again (with its velocity), so the tool's push never
-// reached the body: with the deformable-model force the tool read ~6.6 N at rest while the hilum
-// support carried ~0.01 N. The tissue the tool touches is therefore held DURING the sub-steps by
-// the constraint force of the contact surface in its stiff-spring form, taken implicitly
-// (MassPointModel::set_external_force with stiffness; Baraff & Witkin 1998 enforce contact
-// constraints inside backward Euler the same way). On the kidney the 5 mm tool touches the coarse
-// tumour (edges ~2.5 mm) on 1-3 faces at their interiors, vertices outside, so the hold is per
-// face (Spillmann & Teschner's coarse-sampling case is the usual one here):
-//   every face whose closest point q to the centre c lies within hold_band outside the contact
-//   surface (|q - c| < r - margin/2 + hold_band), n = (q - c)/|q - c|, barycentric b:
-//     e = max(0, target - |q - c|),  f_k = k_hold b_k e n,  K_k = k_hold b_k n n^T   (vertex k)
-//   i.e. a frictionless spring (along n only: Spillmann & Teschner resolve along the
-//   least-displacement direction, so held tissue may slide along the tool) anchored on the
-//   contact surface (target = r - margin), lumped by row sums as the penalty contact does; plus
-//   k_hold (target - d) n, k_hold n n^T on any node inside the tool that no such face holds.
-//   Why the band: a face a few um outside at the step's start (the tool slid on) gets no force
-//   but the stiffness, so it cannot sink into the tool during the solve. Without it the contact
-//   engaged only after the sub-steps, by placement, and the kinematic jolts made the tumour bounce
-//   off the sliding tool (up to 14 N of deformable-model force during the stroke). The price: a
-//   face in the band is stopped up to hold_band (50 um) before the contact surface, for one step.
-//   k_hold = 1e5 N/m: a face carrying the whole 0.1 N sinks 1 um (below the 5 um re-placement
-//   trigger), so at rest nothing is re-placed, the state is stationary and the model can sleep
-//   (re-setting an unchanged load does not wake it); ~1e3 x a tissue node's stiffness, which
-//   block-Jacobi takes in its 3x3 diagonal blocks (CG iterations measured in docs/RESULTS.md).
-//   Unilateral (an active set: the constraint force only pushes): a node whose hold pulled it
-//   into the tool by more than release_force at the end of the last sub-steps (the tissue was
-//   leaving) is not held for one step, and a face beyond the band is not held at all.
-// apply() places only points deeper than place_depth (a tool jump) before holding; the rest is
-// resolved by the hold inside the solve. after_tissue_step() reads the hold's reaction
-// (hold_force()) and places whatever still penetrates by more than half the tolerance, so the
-// state the client renders and the force step reads stays within the tolerance. The tool force
-// is the hold's reaction, which the deformable-model force reads as the internal forces of the
-// held patch (at rest f_int = -f_hold): it now equals the load on the hilum support.
+// coarsely sampled deformable objects") against the rigid sphere tool. The tool is infinitely
+// stiff, so the contact surface is the tool's own collision sphere and the tissue takes the whole
+// correction; the tissue the tool touches is held on that surface during the tissue sub-steps by
+// an implicit stiff spring, whose reaction is the tool force (hold_force()). The rules are stated
+// above resolve_onto_tool() and ContactSurfaceDeformation; docs/ARCHITECTURE.md has the design.
 
 #include "server/deformation/contact_frame.h"
 #include "server/deformation/deformation_method.h"
@@ -84,20 +18,20 @@
 namespace hvss::deformation {
 
 struct ContactSurfaceOptions {
-  double margin = 1e-6;     // resolved points end at radius - margin: in contact (m, see above)
+  double margin = 1e-6;     // resolved points end at radius - margin: in contact (m, see below)
   double tolerance = 1e-5;  // accepted remaining penetration of any node or face (m)
   int max_passes = 12;      // node + face passes per resolution
-  // Only points deeper than this are moved (m); below 2 margins it is 2 margins (see above).
+  // Only points deeper than this are moved (m); below 2 margins it is 2 margins (see below).
   double trigger_depth = 0;
-  // Stiffness of the hold per node (N/m, see above); 0 disables the hold (placement only).
+  // Stiffness of the hold per node (N/m, see below); 0 disables the hold (placement only).
   double hold_stiffness = 1e5;
-  // With the hold, points deeper than this are placed before the sub-steps (m, see above).
+  // With the hold, points deeper than this are placed before the sub-steps (m, see below).
   double place_depth = 1e-4;
   // Faces this far outside the contact surface are held too, with no force at their position
-  // (see above): the contact engages within the sub-steps instead of after them (m).
+  // (see below): the contact engages within the sub-steps instead of after them (m).
   double hold_band = 5e-5;
   // A hold that pulled its node into the tool by more than this at the end of the sub-steps is
-  // released (N, see above). Not 0: stopping a node that arrives at the contact surface with the
+  // released (N, see below). Not 0: stopping a node that arrives at the contact surface with the
   // speed of the tool's last step takes a small inward load (~m v / h ~ 1e-5 N on the kidney).
   double release_force = 1e-4;
 };
@@ -122,11 +56,59 @@ struct ToolPenetration {
 };
 ToolPenetration tool_penetration(const ContactFrame& frame, const tissue::MassPointModel& model);
 
-// Moves the tissue nodes so that nothing penetrates the tool (steps 1-3 above). Runs whether or
-// not the frame has contacts: after the tool withdraws, the tissue can spring back into it.
+// Moves the tissue nodes so that nothing penetrates the tool. Runs whether or not the frame has
+// contacts: after the tool withdraws, the tissue can spring back into it. Passes until nothing
+// penetrates by more than the tolerance (moving a face's vertices can bring a neighbour in):
+//   1. every tissue node inside the sphere moves onto it radially: the closest point of the
+//      contact surface, the least displacement that resolves the node;
+//   2. coarse sampling (Spillmann & Teschner, Sec. 1): a face can cut into the sphere while all
+//      its vertices are outside. Its closest point q (barycentric b) is at depth d = R - |q - c|
+//      along n = (q - c)/|q - c|; the vertices move by the least-norm correction that carries q
+//      onto the sphere, dx_k = b_k d n / sum_j b_j^2 (so sum_k b_k dx_k = d n). With three free
+//      vertices this translates the face by d n, which clears it exactly (a convex set translated
+//      away from c along its closest-point direction ends at distance |q - c| + d); fixed
+//      vertices get weight 0 and the free ones take the correction;
+//   3. a moved node keeps its velocity except the part that would carry it back into the tool,
+//      v' = v - min(0, v.n) n (an inelastic contact), so placement injects no energy.
+// Resolved points end at radius - margin, inside the sphere: the next step's collision detection
+// reports every held point as a contact of depth `margin`, so the contact set is the set of points
+// the tool holds, stable while the tool rests or slides. (A hair outside, a resting tool would
+// have no contact at all and a sliding one only the points it just moved, and the contact set, the
+// deformable-model force summed over it and the insert-spring candidates would flicker.) Only
+// points deeper than 2 margins are moved, so a held point is not re-placed every step (no
+// rounding jitter); a held point the tissue pulls away leaves the contact set on its own.
 ContactResolution resolve_onto_tool(const ContactFrame& frame, tissue::MassPointModel& model,
                                     const ContactSurfaceOptions& options = {});
 
+// The hold: placing a node only sets its position, and during the sub-steps the compressed tissue
+// would push the placed nodes straight back into the tool, to be placed again (with their
+// velocity removed) after them, so the tool's push would never reach the body. The tissue the tool
+// touches is therefore held DURING the sub-steps by the constraint force of the contact surface in
+// its stiff-spring form, taken implicitly (MassPointModel::set_external_force with stiffness, as
+// Baraff & Witkin 1998 enforce contact constraints inside backward Euler). A coarse surface meets
+// the tool mostly at face interiors (Spillmann & Teschner's coarse-sampling case), so the hold is
+// per face: every face whose closest point q to the centre c lies within hold_band outside the
+// contact surface (|q - c| < r - margin/2 + hold_band), n = (q - c)/|q - c|, barycentric b, gets
+//     e = max(0, target - |q - c|),  f_k = k_hold b_k e n,  K_k = k_hold b_k n n^T   (vertex k),
+// a frictionless spring along n (held tissue may slide along the tool) anchored on the contact
+// surface (target = r - margin), lumped by row sums as the penalty contact is; a node inside the
+// tool that no such face holds gets k_hold (target - d) n, k_hold n n^T.
+//   - The band: a face just outside at the step's start (the tool slid on) gets the stiffness but
+//     no force, so it cannot sink into the tool during the solve; without it the contact would
+//     engage only after the sub-steps, by placement, and those jolts make the tissue bounce off a
+//     sliding tool. A face in the band may stop up to hold_band before the surface for one step.
+//   - k_hold = 1e5 N/m: a face carrying the whole 0.1 N sinks 1 um (below the re-placement
+//     trigger), so at rest nothing is re-placed, the state is stationary and the model can sleep;
+//     ~1e3 x a tissue node's stiffness, which block-Jacobi takes in its 3x3 diagonal blocks.
+//   - Unilateral (an active set, the constraint only pushes): a node whose hold pulled it into the
+//     tool by more than release_force at the end of the last sub-steps (the tissue was leaving) is
+//     not held for one step; a face beyond the band is not held at all.
+// apply() places only points deeper than place_depth (a tool jump) and then holds; the rest is
+// resolved inside the solve. after_tissue_step() reads the hold's reaction (hold_force()) and
+// places whatever still penetrates by more than half the tolerance, so the state the client renders
+// and the force step reads is within the tolerance. The deformable-model force reads the hold's
+// reaction as the internal forces of the held patch (at rest f_int = -f_hold), so at rest the tool
+// force equals the load on the fixed support.
 class ContactSurfaceDeformation final : public DeformationMethod {
  public:
   explicit ContactSurfaceDeformation(ContactSurfaceOptions options = {}) : options_(options) {}

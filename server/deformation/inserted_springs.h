@@ -4,71 +4,7 @@
 // deformation (which applies the springs' forces to the tissue) and the insert-spring force (which
 // sums them on the tool); each keeps its own instance, updated from the same frames by the same
 // deterministic rule, so with both methods the two sets are identical (action = reaction).
-//
-// A spring joins the tool to the tissue:
-//   tool end    x_s = c + r: the tool centre c plus a tool-local offset r fixed at insertion, so
-//   the
-//               tool end moves rigidly with the tool (the paper's tool is a sphere that
-//               translates).
-//   tissue end  x_t, by the anchor mode:
-//     material:        the material point sum_k b_k x_{n_k} (barycentric point b of a surface
-//                      triangle with nodes n_k); it moves with the tissue. The insert-spring
-//                      deformation needs this one: it is the point the spring's force acts on.
-//     balance:         the material point's rest position sum_k b_k X_{n_k}, fixed in space: the
-//                      "balance position" the paper's springs return the points to. A placement
-//                      deformation (contact surface) keeps the tissue on the tool's surface, so a
-//                      material tissue end would travel with the tool end and the spring would
-//                      measure nothing; this one measures how far the tool holds the touched
-//                      tissue away from balance, whatever deformation method runs, and it keeps
-//                      doing so when a spring slips and is re-anchored on deformed tissue.
-// Stretch s = x_s - x_t; force on the tool -k s, on the tissue point +k s (split b_k over its
-// nodes). Zero rest length: the tissue point is drawn to the tool end, so once the tool stops the
-// points settle where the collision is resolved, and they return to balance when the springs go.
-// s.n < 0 (n the tissue's outward normal) means the tissue point is inside the tool relative to the
-// tool end: the spring pushes the tissue (compressive); s.n > 0 means it would pull (adhesive).
-//
-// The tool end a spring would have if the tool were frictionless: the point of the tool sphere
-// nearest its tissue end x_t, e*(x_t) = c + radius (x_t - c)/|x_t - c|. With the tool end there
-// the stretch is purely radial, s = (radius - |x_t - c|) u (u = (x_t - c)/|x_t - c|): the spring
-// measures how deep its tissue end lies inside the tool, and pushes the tool straight out.
-//
-// Insertion (per update, after the removals and slips; at most one spring per (surface,
-// triangle), at most max_springs in all, contacts taken nearest first as the collision world
-// orders them):
-//   - first contact (frame.first_contact = c0, Algorithm I): a contact triangle the tool touched
-//     at c0 (closest point q with |q - c0| <= radius (1 + first_contact_tolerance)) gets its
-//     spring at q, tool end on the sphere at c0 facing q: r = radius (q - c0)/|q - c0|. The
-//     stretch at insertion is then the tool's motion since first contact, c - c0, so the spring
-//     holds on to where the tool first touched (Algorithm I's purpose).
-//   - any other contact triangle not holding a spring (newly touched while in contact, or the
-//     tool started inside): spring at the contact point p, tool end at e*(x_t). For the material
-//     anchor x_t = p and e* = c - radius n (n the outward contact normal): the spring starts by
-//     pushing p out of the tool. For the balance anchor e* faces the balance point, whichever way
-//     the deformation has moved the material point: the spring starts by measuring how deep the
-//     balance point is inside the tool, with no tangential stretch (issue #3: the former tool end
-//     -radius n faced the displaced material point, so a point the contact surface had pushed
-//     ahead of a sliding tool started with a tangential stretch beyond the release distance and
-//     got no spring at all, and the normal force collapsed to 0 within 2 mm of the stroke).
-// Removal (per update), with n the outward normal of the spring's triangle (current for
-// material, at rest for balance) and s_n = s.n its outward stretch:
-//   - released: s_n > 0 (the spring would pull the tissue towards the withdrawing tool: adhesion)
-//     and the tissue end is no longer inside the tool sphere, |x_t - c| >= radius. This is the
-//     paper's "collision released": points then return to balance on their own.
-//   - pulled off: s_n > release_distance, even with the tissue end still inside the sphere.
-// Slip (per update, kept springs): when the tool slides, its end moves away from e*(x_t). The
-// tangential offset t = x_s - e*(x_t) is capped at L = min(release_distance, friction * depth),
-// depth = radius - |x_t - c| (>= 0): beyond it the tool end slides along the tool surface,
-// x_s <- e* + (L/|t|) t re-projected onto the sphere. That is Coulomb friction on the spring (the
-// tangential force k|t| is at most friction x the normal push k depth, and at most k x release
-// distance), and stick-slip without removal: the spring keeps its normal stretch while it slips,
-// so the normal force stays continuous during a stroke. (The former rule removed a slipped
-// spring and re-inserted one on the same triangle: force lost and regained in steps, and lost for
-// good when the re-insertion was refused.) As the tissue end leaves the tool, depth -> 0 and so
-// does the tangential pull: releases carry no tangential jump either.
-// A candidate spring is inserted only if the removal rule would keep it (a balance point outside
-// the tool gets no spring, instead of one that goes again in the next step).
-// All of this depends only on the frame and the node positions passed in, so two instances fed
-// the same sequence agree exactly.
+// The spring and its insertion, removal and slip rules are stated above InsertedSprings.
 
 #include "server/deformation/contact_frame.h"
 
@@ -111,6 +47,69 @@ struct SpringUpdate {
   int removed = 0;
   int slipped = 0;  // kept springs whose tool end slid this update
 };
+
+// A spring joins the tool to the tissue:
+//   tool end    x_s = c + r: the tool centre c plus a tool-local offset r fixed at insertion, so
+//               the tool end moves rigidly with the tool (the paper's tool is a sphere that
+//               translates).
+//   tissue end  x_t, by the anchor mode:
+//     material:        the material point sum_k b_k x_{n_k} (barycentric point b of a surface
+//                      triangle with nodes n_k); it moves with the tissue. The insert-spring
+//                      deformation needs this one: it is the point the spring's force acts on.
+//     balance:         the material point's rest position sum_k b_k X_{n_k}, fixed in space: the
+//                      "balance position" the paper's springs return the points to. A placement
+//                      deformation (contact surface) keeps the tissue on the tool's surface, so a
+//                      material tissue end would travel with the tool end and the spring would
+//                      measure nothing; this one measures how far the tool holds the touched
+//                      tissue away from balance, whatever deformation method runs, and it keeps
+//                      doing so when a spring slips and is re-anchored on deformed tissue.
+// Stretch s = x_s - x_t; force on the tool -k s, on the tissue point +k s (split b_k over its
+// nodes). Zero rest length: the tissue point is drawn to the tool end, so once the tool stops the
+// points settle where the collision is resolved, and they return to balance when the springs go.
+// s.n < 0 (n the tissue's outward normal) means the tissue point is inside the tool relative to the
+// tool end: the spring pushes the tissue (compressive); s.n > 0 means it would pull (adhesive).
+//
+// The tool end a spring would have if the tool were frictionless: the point of the tool sphere
+// nearest its tissue end x_t, e*(x_t) = c + radius (x_t - c)/|x_t - c|. With the tool end there
+// the stretch is purely radial, s = (radius - |x_t - c|) u (u = (x_t - c)/|x_t - c|): the spring
+// measures how deep its tissue end lies inside the tool, and pushes the tool straight out.
+//
+// Insertion (per update, after the removals and slips; at most one spring per (surface,
+// triangle), at most max_springs in all, contacts taken nearest first as the collision world
+// orders them):
+//   - first contact (frame.first_contact = c0, Algorithm I): a contact triangle the tool touched
+//     at c0 (closest point q with |q - c0| <= radius (1 + first_contact_tolerance)) gets its
+//     spring at q, tool end on the sphere at c0 facing q: r = radius (q - c0)/|q - c0|. The
+//     stretch at insertion is then the tool's motion since first contact, c - c0, so the spring
+//     holds on to where the tool first touched (Algorithm I's purpose).
+//   - any other contact triangle not holding a spring (newly touched while in contact, or the
+//     tool started inside): spring at the contact point p, tool end at e*(x_t). For the material
+//     anchor x_t = p and e* = c - radius n (n the outward contact normal): the spring starts by
+//     pushing p out of the tool. For the balance anchor e* faces the balance point, whichever way
+//     the deformation has moved the material point: the spring starts by measuring how deep the
+//     balance point is inside the tool, with no tangential stretch (a tool end facing the
+//     displaced material point would give a point the contact surface pushed ahead of a sliding
+//     tool a tangential stretch beyond the release distance at insertion, so it would get no
+//     spring and the normal force would collapse during the stroke).
+// Removal (per update), with n the outward normal of the spring's triangle (current for
+// material, at rest for balance) and s_n = s.n its outward stretch:
+//   - released: s_n > 0 (the spring would pull the tissue towards the withdrawing tool: adhesion)
+//     and the tissue end is no longer inside the tool sphere, |x_t - c| >= radius. This is the
+//     paper's "collision released": points then return to balance on their own.
+//   - pulled off: s_n > release_distance, even with the tissue end still inside the sphere.
+// Slip (per update, kept springs): when the tool slides, its end moves away from e*(x_t). The
+// tangential offset t = x_s - e*(x_t) is capped at L = min(release_distance, friction * depth),
+// depth = radius - |x_t - c| (>= 0): beyond it the tool end slides along the tool surface,
+// x_s <- e* + (L/|t|) t re-projected onto the sphere. That is Coulomb friction on the spring (the
+// tangential force k|t| is at most friction x the normal push k depth, and at most k x release
+// distance), and stick-slip without removal: the spring keeps its normal stretch while it slips,
+// so the normal force stays continuous during a stroke (removing a slipped spring and inserting a
+// new one would lose and regain the force in steps). As the tissue end leaves the tool, depth -> 0
+// and so does the tangential pull: releases carry no tangential jump either.
+// A candidate spring is inserted only if the removal rule would keep it (a balance point outside
+// the tool gets no spring, instead of one that goes again in the next step).
+// All of this depends only on the frame and the node positions passed in, so two instances fed
+// the same sequence agree exactly.
 
 class InsertedSprings {
  public:

@@ -1,5 +1,5 @@
 #pragma once
-// The penalty contact model shared by the penalty deformation and the penalty force (issue #3):
+// The penalty contact model shared by the penalty deformation and the penalty force:
 // a penalty force per colliding tissue point from Heidelberger et al. 2004's consistent
 // penetration depth and direction (sphere_penetration.h), and the tool force as their exact
 // negative sum (action = reaction).
@@ -13,9 +13,8 @@
 // k is a per-point stiffness (N/m), as in Heidelberger et al. Sec. 5 and Teschner et al. 2004:
 // the total force grows with the number of colliding points, i.e. with the contact area the mesh
 // samples. The stiffness of each node force is returned too, so the tissue can take the contact
-// implicitly (MassPointModel::set_external_force with stiffness). The depth replaces issue #2's
-// baseline (deepest contact along the depth-weighted mean normal), whose nearest-face normals flip
-// when the closest feature changes.
+// implicitly (MassPointModel::set_external_force with stiffness). Heidelberger's depth is used
+// because nearest-face normals flip when the closest feature changes.
 
 #include "server/deformation/contact_frame.h"
 

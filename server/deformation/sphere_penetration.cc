@@ -208,7 +208,7 @@ SpherePenetration sphere_penetration(const ContactFrame& frame,
   // Relaxation (see the header): every colliding point combines its intersected edges (Sec. 4.2)
   // and its colliding neighbours (Sec. 4.3) with the same weights, swept Gauss-Seidel in the
   // breadth-first order until nothing changes. The breadth-first result is the first sweep's
-  // starting point; the fixed point no longer depends on which points count as "border", so a
+  // starting point; the fixed point does not depend on which points count as "border", so a
   // node crossing the tool surface changes the field continuously.
   if (options.relax) {
     std::vector<int> order;
