@@ -167,7 +167,7 @@ std::vector<Contact> CollisionWorld::sphere_contacts(const Eigen::Vector3d& cent
     };
 
     // Narrow phase: FCL says which triangles touch; depth and normal are ours (FCL's depth is
-    // negative and its num_max_contacts = 1 answer is not the deepest, DESIGN.md).
+    // negative and its num_max_contacts = 1 answer is not the deepest, docs/ARCHITECTURE.md).
     for (const int t : s.fcl.sphere_triangles(centre, radius)) {
       const auto& tri = g.triangles()[static_cast<std::size_t>(t)];
       const auto& v = g.vertices();

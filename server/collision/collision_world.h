@@ -3,7 +3,7 @@
 // sphere tool, and the queries Algorithm I (backtracking.h) and the deformation / response steps
 // need. FCL does the narrow phase behind a pimpl (this header is FCL-free on purpose: including
 // FCL costs ~10 s and 400 MB per translation unit). Everything FCL gets wrong or cannot do for a
-// sphere tool (DESIGN.md "FCL 0.7 (measured)") is computed here exactly: per-triangle closest
+// sphere tool (docs/ARCHITECTURE.md) is computed here exactly: per-triangle closest
 // points, depth, outward normals, point-in-mesh, and the swept first time of contact.
 //
 // Threading: const queries share no mutable state and may run concurrently; add_surface, update

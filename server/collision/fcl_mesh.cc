@@ -17,8 +17,8 @@ std::vector<fcl::Vector3d> to_fcl(std::span<const Eigen::Vector3d> vertices) {
 }  // namespace
 
 // AABB: refitting it bottom-up after every deformation is cheap and exact (merged child boxes
-// are the parent box). Measured with FCL 0.7: OBBRSS's bottom-up refit missed touching triangles
-// in our refit-vs-fresh test, and its top-down refit (correct) cost ~5 ms on 2000 triangles.
+// are the parent box). FCL 0.7's OBBRSS bottom-up refit misses touching triangles (the
+// refit-vs-fresh test), and its top-down refit (correct) costs ~5 ms on 2000 triangles.
 struct FclMesh::Impl {
   std::shared_ptr<fcl::BVHModel<fcl::AABBd>> model;
   std::size_t triangle_count = 0;
@@ -71,7 +71,7 @@ void FclMesh::refit(std::span<const Eigen::Vector3d> vertices) {
   // around the old and the new triangle (for continuous collision, unused here). FCL assigns
   // children indices after their parent's, so one reverse sweep visits children first.
   // The box arithmetic is written out: libfcl exports AABB's members and Triangle::operator[]
-  // out of line, and calling through the PLT per node was most of the cost.
+  // out of line, and calling through the PLT per node would be most of the cost.
   std::copy(vertices.begin(), vertices.end(), model.vertices);
   for (int i = model.getNumBVs() - 1; i >= 0; --i) {
     fcl::BVNode<fcl::AABBd>& node = model.getBV(i);
@@ -117,8 +117,8 @@ std::vector<int> FclMesh::sphere_triangles(const Eigen::Vector3d& centre, double
   ids.reserve(result.numContacts());
   for (std::size_t i = 0; i < result.numContacts(); ++i) {
     const auto& c = result.getContact(i);
-    // DESIGN.md: o1 is the mesh whatever the argument order; check rather than assume, and never
-    // trust an id outside the mesh.
+    // FCL reports the mesh as o1 whatever the argument order (docs/ARCHITECTURE.md); check rather
+    // than assume, and never trust an id outside the mesh.
     const int id = c.o1 == impl_->model.get()    ? c.b1
                    : c.o2 == impl_->model.get()  ? c.b2
                    : c.b1 != fcl::Contactd::NONE ? c.b1

@@ -1,6 +1,6 @@
 #pragma once
 // The only door to FCL. `#include <fcl/fcl.h>` costs ~10 s and 400 MB per translation unit
-// (DESIGN.md "FCL 0.7 (measured)"), so exactly one .cc (fcl_mesh.cc) includes it and this header
+// (docs/ARCHITECTURE.md), so exactly one .cc (fcl_mesh.cc) includes it and this header
 // hides it behind a pimpl. Internal to hvss_collision (tests may use it to show what FCL alone
 // reports); other stages use CollisionWorld.
 
@@ -40,7 +40,7 @@ class FclMesh {
   // from `from` to `to` against this mesh held still: the time of contact in [0, 1] FCL reports,
   // or nullopt if FCL sees none. Solver CCDC_NAIVE (64 samples, then FCL's refinement): FCL 0.7's
   // conservative advancement, the solver meant for this, reports no contact at all for a sphere
-  // against a BVHModel<AABB> crossing a 2 mm membrane (tried: collision_test.cc). Naive finds the
+  // against a BVHModel<AABB> crossing a 2 mm membrane (collision_test.cc). Naive finds the
   // exact time but costs ~1.9 ms per call on a 1200-triangle membrane (one loaded run), ~500x the
   // exact swept sphere of TriangleSurface::sweep and half the 4 ms server step, so the server
   // detects tunnelling with the exact sweep; this is its cross-check against FCL in the tests.

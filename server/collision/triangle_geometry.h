@@ -1,6 +1,6 @@
 #pragma once
 // Exact per-triangle geometry the collision stage computes itself instead of trusting FCL's
-// contact data (DESIGN.md "FCL 0.7 (measured)": FCL's sphere-mesh depth is negative, its normal
+// contact data (docs/ARCHITECTURE.md: FCL 0.7's sphere-mesh depth is negative, its normal
 // points mesh -> sphere, and num_max_contacts = 1 returns the first triangle, not the deepest).
 // FCL-free, header cheap.
 

@@ -1,6 +1,6 @@
 #pragma once
 // One closed triangle surface with the project's own AABB tree (FCL-free). It answers what FCL
-// cannot or answers badly (DESIGN.md "FCL 0.7 (measured)"):
+// cannot or answers badly (FCL 0.7's limits: docs/ARCHITECTURE.md):
 //   - point-in-mesh (Algorithm I's IsInside needs it: FCL sees only surfaces, a shape entirely
 //     inside a closed mesh reports no collision),
 //   - exact closest points (depth/normal per triangle),

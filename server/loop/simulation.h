@@ -57,7 +57,7 @@ struct ToolTarget {
   bool present = true;
 };
 
-// Several tools (seats, issue #4/#7) act on one tissue: each has its own deformation and force
+// Several tools (one per seat) act on one tissue: each has its own deformation and force
 // method objects (their state, e.g. inserted springs, is per tool), their loads are summed
 // (deformation/contact_loads.h) and the tissue advances once per step for all of them. Tools do
 // not collide with each other (not modelled; docs/MULTISEAT.md).

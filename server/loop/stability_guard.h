@@ -1,5 +1,5 @@
 #pragma once
-// What the running server does when a step leaves the stable region (issue #6): the tissue's
+// What the running server does when a step leaves the stable region: the tissue's
 // sub-steps of one server step are checked, and a bad one is undone and retried subdivided, or
 // undone for good — so the client never gets a force from a blown-up state.
 //

@@ -1,7 +1,15 @@
 #pragma once
 // Deformable-model response force (paper, Sec. II-C: "calculates internal force of each mass point,
 // and then sums them up to get the collision area's response force").
-//
+// Summed over the whole contact patch at the state after the sub-steps: the tissue's reaction
+// on the tool (see DeformableModelForce).
+
+#include "server/response/force_method.h"
+
+#include <vector>
+
+namespace hvss::response {
+
 // Collision area: the model nodes (each once; fixed nodes left out, the support carries their
 // load) of every surface triangle in contact with the tool, taken from two places:
 //   - this step's contacts (the preprocessing, at the state the step started from): the nodes
@@ -10,13 +18,13 @@
 //     step's tissue sub-steps and the deformation's after_tissue_step, the state whose internal
 //     forces are summed: the nodes the contact-surface deformation holds on the tool, including
 //     those the tool slid onto during the step.
-// Why both, and why not the contacts alone (issue #3, the 18.7 N spikes): a placement method
-// moves the points during the step, so the step-start contacts are a different, partial set of
-// the points held at the end. The internal forces between neighbouring held points are large
-// and cancel in the sum only if the sum covers all of them; a partial set keeps the one-sided
-// halves, and the set changed from step to step. Summing over the whole contact patch makes F
-// the net force the patch transmits (its internal forces cancel pairwise), continuous as
-// points enter and leave (they do so at the patch border, with small forces).
+// Why both, and why not the contacts alone: a placement method moves the points during the
+// step, so the step-start contacts are a different, partial set of the points held at the end.
+// The internal forces between neighbouring held points are large and cancel in the sum only if
+// the sum covers all of them; a partial set keeps one-sided halves, and a set that changes from
+// step to step makes the force spike. Summing over the whole contact patch makes F the net force
+// the patch transmits (its internal forces cancel pairwise), continuous as points enter and leave
+// (they do so at the patch border, with small forces).
 // Force on the tool: F = sum over that area of the internal forces (constraints + bindings +
 // damping, MassPointModel::internal_forces) at the tissue state after this step.
 //
@@ -33,13 +41,6 @@
 // inertial noise. The contact triangles' nodes are the nodes the penalty and insert-spring
 // deformations load (all of them when the springs sit on triangles still in contact).
 // Gravity is not an internal force and is not included (the scenes run without it).
-
-#include "server/response/force_method.h"
-
-#include <vector>
-
-namespace hvss::response {
-
 class DeformableModelForce final : public ForceMethod {
  public:
   // How far outside the tool sphere a triangle still counts as touching it (m): the contact

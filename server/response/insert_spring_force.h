@@ -1,7 +1,15 @@
 #pragma once
 // Insert-spring response force (paper, Sec. II-C): the force on the tool is the sum of the forces
 // of the zero-length springs inserted between the tool and the tissue (inserted_springs.h).
-//
+// It keeps its own springs, so it works with any deformation method (see InsertSpringForce).
+
+#include "server/deformation/inserted_springs.h"
+#include "server/response/force_method.h"
+
+#include <vector>
+
+namespace hvss::response {
+
 // The paper's system pairs this force with the contact-surface deformation, so it must not depend
 // on the deformation inserting springs: it keeps its own InsertedSprings, updated from each frame
 // by the same rule, and the scene's methods choose the tissue end (insert_spring_settings):
@@ -16,19 +24,9 @@
 //     fixed): a contact-surface deformation keeps the tissue on the tool's surface, where a
 //     material tissue end would travel with the tool end and measure nothing. The force is then
 //     k * (how far the tool holds each touched point away from its balance position), pointing
-//     back out of the tissue, released when the tool returns past those points.
-//     Issue #3: the former slip rule (remove, re-insert with the tool end facing the displaced
-//     material point) lost the normal force within 2 mm of the 6 mm stroke; springs now slip by
-//     sliding their tool end (inserted_springs.h) and start facing their balance point, so the
-//     force stays (kidney press_tumour: 0.44 N at rest, >= 0.17 N over the stroke, 0 withdrawn).
-
-#include "server/deformation/inserted_springs.h"
-#include "server/response/force_method.h"
-
-#include <vector>
-
-namespace hvss::response {
-
+//     back out of the tissue, released when the tool returns past those points. Springs slip
+//     by sliding their tool end and start facing their balance point (inserted_springs.h), so
+//     the normal force holds over a stroke (figures: docs/RESULTS.md).
 class InsertSpringForce final : public ForceMethod {
  public:
   explicit InsertSpringForce(deformation::InsertSpringSettings settings) : springs_(settings) {}

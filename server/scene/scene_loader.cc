@@ -269,7 +269,7 @@ class Validator {
     }
     positive(t.tissue_dt_s(), "timing.tissue_dt_s");
     // The server period must hold a whole number of tissue steps: no remainder-time division, so
-    // runs are deterministic (DESIGN.md).
+    // runs are deterministic (docs/ARCHITECTURE.md).
     const double period = 1.0 / t.server_rate_hz();
     const double ratio = period / t.tissue_dt_s();
     if (ratio > 1e6) {
