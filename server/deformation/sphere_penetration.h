@@ -75,7 +75,8 @@ std::vector<OverlappingFace> overlapping_faces(const scene::SurfaceTable& table,
                                                const Eigen::Vector3d& centre, double radius);
 
 // The nearest-face depth flips direction when a node crosses from one face's Voronoi region into
-// another's. Heidelberger et al. instead derive depth and direction of every colliding point from the *intersected edges*:
+// another's. Heidelberger et al. instead derive depth and direction of every colliding point from
+// the *intersected edges*:
 //   - border points (Sec. 4.2): for a colliding point x with edges (x, y) that cross the other
 //     object's surface at p_i, whose surface normal there is n_i,
 //         d(x) = sum_i w_i (p_i - x)·n_i / sum_i w_i,   r(x) = normalize(sum_i w_i n_i),

@@ -21,8 +21,9 @@ class ForceMethod {
   // The local stiffness S = -dF/dx of the tool force with respect to the tool centre, at the
   // state of the last tool_force() call with the tissue held fixed (N/m, symmetric PSD): what
   // the client's local contact model renders between two server steps (its
-  // f(x) = f_ref - S (x - x_ref), client/render/local_contact_model.h). nullopt when the method has no such tangent, and the server
-  // falls back to its estimate (network::ContactStiffnessEstimator).
+  // f(x) = f_ref - S (x - x_ref), client/render/local_contact_model.h). nullopt when the method
+  // has no such tangent, and the server falls back to its estimate
+  // (network::ContactStiffnessEstimator).
   virtual std::optional<Eigen::Matrix3d> tool_stiffness() const { return std::nullopt; }
 };
 

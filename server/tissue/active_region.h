@@ -1,29 +1,10 @@
 #pragma once
-// Region sleeping (issue #6, "model no more than the scene needs"): which mass points a step
+// Region sleeping (model no more than the scene needs): which mass points a step
 // integrates. A free node that has been quiet — |v| <= sleep_velocity and |net force| <=
 // sleep_force — for sleep_steps consecutive steps falls asleep: its velocity is zeroed and it
 // becomes a Dirichlet node of the following steps, held where it is exactly like a fixed node
 // (Baraff & Witkin 1998, Sec. 5.3). Only the constraints with at least one awake node are
 // evaluated (the active set), so the cost of a step follows the moving region.
-//
-// Waking, the wake front: after every step the asleep nodes that share an active constraint with
-// an awake node (the front) get their net force at the new state — the active constraints' force
-// plus the frozen force of their inactive constraints (kept per node: added when a constraint
-// falls inactive, removed when it wakes; the constraint's nodes do not move in between), plus
-// the external load and gravity — and those above 2 sleep_force wake (the factor 2 is the
-// hysteresis that keeps a node on the threshold from waking and sleeping every other step). A
-// load change beyond sleep_force on an asleep node (a contact) wakes it at once (load_wakes);
-// the kinematic placement of a node (contact surface) wakes it (wake).
-// An implicit step moves the whole connected region at once (a quasi-static press bends the whole
-// body within one step), so a front that advanced one layer per step lagged the awake run by up
-// to the whole press (measured: 0.9 mm on a 40 mm block). MassPointModel::step therefore redoes
-// a step whose front is not quiet with the front woken and widened by rings that grow on each
-// retry (wake_around), an active-set iteration like a contact solver's: the kept step has a quiet
-// front, or every node awake when five widenings were not enough.
-//
-// What sleeping costs in accuracy: an asleep node carries an unbalanced force of at most
-// 2 sleep_force, i.e. a static position error ~ 2 sleep_force / k_node, and its motion below
-// sleep_velocity is dropped. Tests: tests/unit/tissue/region_sleeping_test.cc.
 
 #include <Eigen/Core>
 
@@ -44,6 +25,24 @@ struct SleepThresholds {
   int steps = 10;
 };
 
+// Waking, the wake front: after every step the asleep nodes that share an active constraint with
+// an awake node (the front) get their net force at the new state — the active constraints' force
+// plus the frozen force of their inactive constraints (kept per node: added when a constraint
+// falls inactive, removed when it wakes; the constraint's nodes do not move in between), plus
+// the external load and gravity — and those above 2 sleep_force wake (the factor 2 is the
+// hysteresis that keeps a node on the threshold from waking and sleeping every other step). A
+// load change beyond sleep_force on an asleep node (a contact) wakes it at once (load_wakes);
+// the kinematic placement of a node (contact surface) wakes it (wake).
+// An implicit step moves the whole connected region at once (a quasi-static press bends the whole
+// body within one step), so a front that advanced one layer per step would lag the awake run by up
+// to the whole press (0.9 mm on a 40 mm block). MassPointModel::step therefore redoes
+// a step whose front is not quiet with the front woken and widened by rings that grow on each
+// retry (wake_around), an active-set iteration like a contact solver's: the kept step has a quiet
+// front, or every node awake when five widenings were not enough.
+//
+// What sleeping costs in accuracy: an asleep node carries an unbalanced force of at most
+// 2 sleep_force, i.e. a static position error ~ 2 sleep_force / k_node, and its motion below
+// sleep_velocity is dropped. Tests: tests/unit/tissue/region_sleeping_test.cc.
 class ActiveRegion {
  public:
   ActiveRegion() = default;

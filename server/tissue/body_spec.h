@@ -11,7 +11,7 @@
 
 namespace hvss::tissue {
 
-// The tier of a body's internal forces (issue #6): the Teschner et al. 2004 constraints
+// The tier of a body's internal forces: the Teschner et al. 2004 constraints
 // (distance, area, volume; material_calibration.h maps (E, nu) to them), or corotational linear
 // FEM on the same tetrahedra (corotational_tet.h), which takes (E, nu) as they are.
 enum class TissueModelKind { mass_point, corotational_fem };

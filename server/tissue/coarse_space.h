@@ -8,7 +8,18 @@
 // error that is local to a node; the error left after a contact appears or moves is smooth
 // over the whole organ (the kidney bends as a body), and CG needs tens of iterations to carry it
 // across the mesh one node layer per product. The coarse solve removes it in one step.
-//
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace hvss::tissue {
+
+class LinearisedSystem;
+
 // An aggregate has 3 translation dofs, or 6 with rotations about its centroid (the Teschner
 // constraints are invariant under rigid motions, so a constraint inside one aggregate adds nothing
 // to P^T K P: only the coupling between aggregates and the mass do). The coarse matrix is dense
@@ -22,18 +33,6 @@
 // set only costs iterations. refresh() builds C for the current mask; an aggregate with fewer
 // than 4 awake nodes (its rotation block would be singular) is left out until the next refresh
 // (its nodes get block-Jacobi only, its coarse block is the identity, decoupled).
-
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
-
-#include <cstdint>
-#include <span>
-#include <vector>
-
-namespace hvss::tissue {
-
-class LinearisedSystem;
-
 class CoarseSpace {
  public:
   // Groups the free nodes into cells of a regular grid sized for about `nodes_per_aggregate`

@@ -9,7 +9,7 @@
 // and c_0 = -(c_1 + c_2 + c_3) not stored. One element is 54 multiply-adds on 3x3 values; in
 // array-of-structures form the compiler can vectorise nothing wider than a 3-vector, while in
 // lanes of four elements every one of those operations is one instruction (AVX2) for four
-// elements (docs/PERFORMANCE_TISSUE.md, session 7). The gather of p and the scatter to y stay
+// elements (docs/PERFORMANCE.md). The gather of p and the scatter to y stay
 // scalar: elements share nodes, and a scatter in element order needs no colouring.
 
 #include <Eigen/Core>

@@ -1,7 +1,19 @@
 #pragma once
-// Corotational linear tetrahedron: the accuracy tier of the tissue model (issue #6), chosen per
-// body (body_spec.h) on the same tetrahedra as the Teschner constraints.
-//
+// Corotational linear tetrahedron (Müller & Gross 2004): the accuracy tier of the tissue model,
+// chosen per body (body_spec.h) on the same tetrahedra as the Teschner constraints. Its force is
+// the exact gradient of an energy; its stiffness is the warped R K R^T (see CorotationalTet).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+#include <span>
+
+#include "common/mesh/tet_mesh.h"
+#include "server/tissue/rotation_extraction.h"
+
+namespace hvss::tissue {
+
 // Müller & Gross 2004, "Interactive virtual materials" (Graphics Interface 2004): linear FEM is
 // exact for small strains but its strain u = x - X grows without bound under rotation, so a rotated
 // element pushes back ("ghost forces"). Stiffness warping measures the displacement in the
@@ -34,18 +46,6 @@
 //
 // Damping: D = damping_s K_w (Rayleigh, stiffness-proportional), the FEM counterpart of the
 // Teschner constraints' k_d = damping_s k.
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-
-#include <array>
-#include <span>
-
-#include "common/mesh/tet_mesh.h"
-#include "server/tissue/rotation_extraction.h"
-
-namespace hvss::tissue {
-
 struct CorotationalTet {
   std::array<mesh::Index, 4> nodes;  // global; positively oriented at rest
   std::array<Eigen::Vector3d, 3> b;  // rest gradients of nodes 1..3 (rows of Dm^-1) [1/m]

@@ -21,7 +21,7 @@ inline void add_outer_upper(Eigen::Matrix3d& m, const Eigen::Vector3d& g, double
 }
 
 // The upper triangle of a symmetric 3x3 block in scalars: a Matrix3d temporary for an edge's
-// block cost a store-forwarding stall per edge (measured).
+// block costs a store-forwarding stall per edge (measured).
 struct UpperTriangle {
   double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
   void operator+=(const UpperTriangle& o) {
@@ -42,9 +42,9 @@ struct UpperTriangle {
   }
 };
 
-// [[gnu::flatten]] on the per-step loops: GCC with AVX (HVSS_NATIVE_ARCH) left Eigen's 3-vector
-// "y += s * g" out of line, a call per node per constraint (9 % of a mass-point kidney step,
-// perf; docs/PERFORMANCE_TISSUE.md, session 6). Flattening inlines everything these loops call
+// [[gnu::flatten]] on the per-step loops: GCC with AVX (HVSS_NATIVE_ARCH) leaves Eigen's 3-vector
+// "y += s * g" out of line otherwise, a call per node per constraint (9 % of a mass-point kidney
+// step under perf; docs/PERFORMANCE.md). Flattening inlines everything these loops call
 // whose body is visible (Eigen's kernels, the constraints' evaluate()).
 //
 // store(c, nodes, scaled gradients) writes row c of the product's cache.

@@ -1,25 +1,20 @@
 #pragma once
 // The linear system of the linearised backward Euler step (Baraff & Witkin 1998, Eq. 6):
 //   (M + h D + h^2 K) dv = h (f + h (df/dx) v) = h (f - h K v),
-// kept matrix-free. K = -df/dx is the positive semi-definite Gauss-Newton stiffness
-// sum_c k_c grad C_c grad C_c^T, plus the curvature term k C d2C of stretched edges (its PSD part;
-// the curvature of area and volume constraints is indefinite and dropped), plus the exact k J^T J
-// of bindings, plus the warped stiffness R K R^T of corotational tetrahedra (Müller & Gross 2004,
-// corotational_tet.h); D = -df/dv = sum_c k_d,c grad C_c grad C_c^T (and damping_s R K R^T for
-// the tetrahedra) is exact. Fixed nodes are removed
-// from the system: their rows and columns are zero (the "filter" of Baraff & Witkin, Sec. 5.3);
-// the caller keeps their entries of the iterate at zero.
+// kept matrix-free. K = -df/dx is the PSD Gauss-Newton stiffness sum_c k_c grad C_c grad C_c^T,
+// plus the PSD part of the curvature term k C d2C of stretched edges (that of area and volume
+// constraints is indefinite and left out), the exact k J^T J of bindings, the warped stiffness
+// R K R^T of corotational tetrahedra (Müller & Gross 2004, corotational_tet.h) and, when given,
+// the external (contact) stiffnesses on their nodes' diagonal blocks (their forces are the
+// caller's, Loads::external_at; K v includes them). D = -df/dv = sum_c k_d,c grad C_c grad C_c^T
+// (and damping_s R K R^T for the tetrahedra) is exact. Fixed nodes' rows and columns are zero
+// (the "filter" of Baraff & Witkin, Sec. 5.3); the caller keeps their entries of the iterate at 0.
 //
-// External (contact) stiffnesses, when given, join K on their nodes' diagonal blocks; their forces
-// are the caller's (Loads::external_at), K v includes them.
-//
-// linearise() is one pass over all constraints that computes the forces, K v for the right-hand
-// side, the block diagonal (block-Jacobi preconditioner) and a compact cache of each
-// constraint's nodes and gradient scaled by sqrt(c_d k_d + c_k k), so that every CG product is a
-// single stream over that cache. Matrix-free against an assembled 3x3 block-sparse matrix with a
-// fixed pattern (bench/tissue/assembled_system.h): on the kidney the assembled product is faster
-// per iteration but its assembly costs more than a whole CG solve's worth of products at the
-// iteration counts seen (docs/PERFORMANCE_TISSUE.md).
+// linearise() is one pass over all constraints: the forces, K v, the block diagonal (block-Jacobi)
+// and a compact cache of each constraint's nodes and gradient scaled by sqrt(c_d k_d + c_k k), so
+// every CG product is a single stream over that cache. Matrix-free rather than an assembled
+// block-sparse matrix (bench/tissue/assembled_system.h): at the kidney's iteration counts the
+// assembly costs more than it saves (docs/PERFORMANCE.md).
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>

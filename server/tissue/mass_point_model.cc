@@ -205,8 +205,8 @@ void MassPointModel::step(double dt) {
     s.velocity = m.saved_velocity;
     if (m.kind == IntegratorKind::implicit_euler) m.implicit.restore_warm_start();
     // Still not quiet after the widened retries: the disturbance reaches further than 15 layers,
-    // so solve it whole (a front left to advance over the next steps lagged the awake run's tool
-    // force by up to 0.07 N on the kidney scene, measured).
+    // so solve it whole (a front left to advance over the next steps would lag the awake run's
+    // tool force by up to 0.07 N on the kidney scene).
     if (attempt == kMaxRetries) {
       m.region.wake_all();
     } else {

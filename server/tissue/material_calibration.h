@@ -23,8 +23,9 @@
 //
 // The isotropy assumption fails for structured meshes (a 5-tetrahedra cube split has axis and
 // face-diagonal edges only), so the effective modulus differs from E by a mesh-dependent factor.
-// tissue_test measures it on a uniformly stretched block: within [0.5, 2] x E (documented in
-// docs/PERFORMANCE_TISSUE.md). Issue #6 refines the calibration per mesh.
+// tissue_test checks it on a uniformly stretched block (within [0.5, 2] x E);
+// effective_modulus_test.cc measures it per mesh: ~1 % in E on gmsh's unstructured meshes, 35 %
+// high on a structured one (docs/PERFORMANCE.md).
 
 #include "server/tissue/material.h"
 

@@ -2,20 +2,7 @@
 // The rotation R of the polar decomposition A = R S (S symmetric positive definite), by the
 // fixed-point iteration of Müller, Bender, Chentanez & Macklin 2016, "A robust method to extract
 // the rotational part of deformations" (Motion in Games 2016), with a Newton step once it is
-// safe. In the current rotated frame M = R^T A and u = axial(M - M^T) (= sum_i e_i x M e_i, the
-// paper's sum_i r_i x a_i in that frame); R <- R exp([w]x) with
-//   Müller et al.:  w = u / (|tr M| + 1e-9),
-//   Newton:         w = (tr(M) I - sym(M))^-1 u,
-// the second from linearising sym(exp(-[w]x) M) = exp(-[w]x) M (the rotation derivative of the
-// polar decomposition, corotational_tet.h). Near the answer M ~ S, and Müller et al.'s step
-// shrinks the error only by ~S / tr(S) ~ 1/3 per iteration (measured: 13 iterations from a
-// 1e-4 rad warm start to 1e-10), while Newton's converges quadratically (1-2). Newton's matrix
-// is positive definite exactly when tr(R^T A) is at a strict local maximum along every rotation
-// axis; where it is not (far from the answer, a flat element), the robust Müller step is taken.
-// For det A > 0 the only maximum of tr(R^T A) is the polar rotation; for an inverted or flat A
-// the iteration still returns a rotation (the maximiser of tr(R^T A), which is what keeps a
-// corotational element's force pointing back out of the inversion) and never NaN: the
-// quaternion is renormalised every iteration and the Müller denominator cannot vanish.
+// safe. Always returns a rotation, never NaN (see extract_rotation).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -47,6 +34,21 @@ struct WarmRotation {
       : q(start.normalized()), r(q.toRotationMatrix()) {}
 };
 
+// In the current rotated frame M = R^T A and u = axial(M - M^T) (= sum_i e_i x M e_i, the
+// paper's sum_i r_i x a_i in that frame); R <- R exp([w]x) with
+//   Müller et al.:  w = u / (|tr M| + 1e-9),
+//   Newton:         w = (tr(M) I - sym(M))^-1 u,
+// the second from linearising sym(exp(-[w]x) M) = exp(-[w]x) M (the rotation derivative of the
+// polar decomposition, corotational_tet.h). Near the answer M ~ S, and Müller et al.'s step
+// shrinks the error only by ~S / tr(S) ~ 1/3 per iteration (measured: 13 iterations from a
+// 1e-4 rad warm start to 1e-10), while Newton's converges quadratically (1-2). Newton's matrix
+// is positive definite exactly when tr(R^T A) is at a strict local maximum along every rotation
+// axis; where it is not (far from the answer, a flat element), the robust Müller step is taken.
+// For det A > 0 the only maximum of tr(R^T A) is the polar rotation; for an inverted or flat A
+// the iteration still returns a rotation (the maximiser of tr(R^T A), which is what keeps a
+// corotational element's force pointing back out of the inversion) and never NaN: the
+// quaternion is renormalised every iteration and the Müller denominator cannot vanish.
+//
 // Updates `warm` to the rotation of the polar decomposition of a; returns the number of updates
 // made.
 inline int extract_rotation(const Eigen::Matrix3d& a, WarmRotation& warm,

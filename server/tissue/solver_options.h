@@ -6,10 +6,9 @@ namespace hvss::tissue {
 
 struct ImplicitSolverOptions {
   // Stop when |b - A dv| <= max(cg_tolerance |b|, h cg_force_floor sqrt(n_free)) (2-norm of the
-  // residual of the right-hand side b = h (f - h K v)). 1e-2 measured on the kidney-sized scene
-  // (docs/PERFORMANCE_TISSUE.md): ~8 iterations per 2 ms step, position error vs a 1e-10 solve
-  // 0.4 um over 1 s (0.01 % of the 3.6 mm deformation, ~1600x below backward Euler's own
-  // deviation from a fine Verlet run).
+  // residual of the right-hand side b = h (f - h K v)). 1e-2 on the kidney scene: ~8 iterations
+  // per 2 ms step, and a position error against a 1e-10 solve far below backward Euler's own
+  // deviation from a fine Verlet run (docs/PERFORMANCE.md).
   double cg_tolerance = 1e-2;
   // Absolute floor of the stopping test, as an RMS force per free node [N]: b is an impulse
   // (N s), so the floor is h * cg_force_floor * sqrt(n_free). Without it a scene at (or near)
@@ -22,16 +21,16 @@ struct ImplicitSolverOptions {
   bool warm_start = true;       // start CG from the previous step's dv
   // Polynomial extrapolation of the warm start over the last steps' dv = h a: 0 = dv_{n-1},
   // 1 = 2 dv_{n-1} - dv_{n-2}, 2 = 3 dv_{n-1} - 3 dv_{n-2} + dv_{n-3}.
-  // Measured on the real kidney (docs/PERFORMANCE_TISSUE.md): order 1 cuts CG iterations 1.4-2.4x
-  // under load; order 2 overshoots (more iterations than order 0).
+  // On the kidney order 1 cuts CG iterations 1.4-2.4x under load; order 2 overshoots (more
+  // iterations than order 0; docs/PERFORMANCE.md).
   int warm_start_order = 1;
 
   // Preconditioner of the CG solve: block-Jacobi (the 3x3 diagonal blocks), or two-level
   // additive Schwarz = block-Jacobi + a coarse solve on the rigid motions of spatial aggregates
-  // (coarse_space.h). Measured on the kidney (docs/PERFORMANCE_TISSUE.md).
+  // (coarse_space.h), the default: the fastest on the kidney (docs/PERFORMANCE.md).
   // sparse_factor: a sparse Cholesky factor of the system of an earlier step (sparse_factor.h),
-  // refactored every factor_refresh_steps solves and whenever the active set changes (measured
-  // slower than two_level on the kidney: docs/PERFORMANCE_TISSUE.md, session 5).
+  // refactored every factor_refresh_steps solves and whenever the active set changes (slower
+  // than two_level on the kidney).
   enum class Preconditioner { block_jacobi, two_level, sparse_factor };
   Preconditioner preconditioner = Preconditioner::two_level;
   int coarse_nodes_per_aggregate = 100;
@@ -48,7 +47,7 @@ struct ImplicitSolverOptions {
   // move_node, or (every node) gravity or new solver options. When every node sleeps, step()
   // returns at once. An asleep node carries at most 2 sleep_force unbalanced, a position error
   // ~ 2 sleep_force / k_node, plus what sleep_velocity would still have moved (~nm at these
-  // defaults; docs/PERFORMANCE_TISSUE.md measures the force error on the kidney scene).
+  // defaults; the force error on the kidney scene is in docs/PERFORMANCE.md).
   bool sleeping = true;
   double sleep_velocity = 1e-6;  // [m/s]
   double sleep_force = 1e-6;     // [N]

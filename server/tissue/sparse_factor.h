@@ -1,24 +1,18 @@
 #pragma once
 // A sparse Cholesky factor of the Euler system A = M + h D + h^2 K (linearised_system.h), used as
 // the preconditioner of CG on later steps' systems (a lagged preconditioner: any SPD B keeps PCG
-// exact, a stale one only costs iterations).
-//
-// Why: with the scenes' damping_s = 0.01 s and h = 2-4 ms, A ~ (h d + h^2) K >> M is a nearly
-// static, nearly incompressible elasticity solve, where the point preconditioners (block-Jacobi,
-// plus the rigid-motion coarse space of coarse_space.h) still leave ~9-13 CG iterations. The
-// corotated system changes with the element rotations only (small in a press), so the factor of
-// one step's system is a near-exact inverse of the next ones'. Simplicial LL^T with approximate
-// minimum degree ordering (Amestoy, Davis & Duff 1996; Eigen's SimplicialLLT + AMDOrdering): the
-// symbolic analysis is kept while the sparsity pattern (the active set) stays the same.
+// exact, a stale one only costs iterations). With the scenes' damping and step, A ~ (h d + h^2) K
+// >> M is a nearly static, nearly incompressible elasticity solve that changes with the element
+// rotations only, so one step's factor is a near-exact inverse of the next ones'. Simplicial LL^T
+// with approximate minimum degree ordering (Amestoy, Davis & Duff 1996; Eigen's SimplicialLLT +
+// AMDOrdering); the symbolic analysis is kept while the sparsity pattern (the active set) stays.
 //
 // Frozen nodes (fixed, asleep) have a unit diagonal in the factored matrix; apply() zeroes the
 // output on the nodes frozen now, z = Z A_f^-1 Z r (Z the projection on the awake nodes), which
 // is SPD on the awake subspace whatever mask the factor was built for.
 //
-// Measured on the kidney (docs/PERFORMANCE_TISSUE.md, session 5): the lagged factor leaves 0.6
-// CG iterations per step, but one apply costs ~20 matrix-free products and a refactorisation
-// ~120 ms, so the step is 1.6-1.8x slower than with the two-level preconditioner: an option, not
-// the default.
+// Nearly no CG iterations remain, but an apply and the refactorisations cost more than the
+// two-level preconditioner saves on the kidney: an option, not the default (docs/PERFORMANCE.md).
 
 #include <Eigen/Core>
 #include <Eigen/SparseCholesky>
