@@ -12,7 +12,14 @@
 //           the tissue surface (informative; the client does not use it).
 // No contact, or a contact with no force (no direction to build n from): valid = false and the
 // client fades its force to zero.
-//
+
+#include "hvss/v1/wire.pb.h"
+#include "server/loop/simulation.h"
+
+#include <Eigen/Core>
+
+namespace hvss::network {
+
 // Where S comes from: what the client needs is how the server's force will change over the
 // next round trip as the tool moves, which with a network in between is tens to hundreds of
 // milliseconds of motion, not one step. By default (StiffnessSource::bounded) S is therefore the
@@ -22,11 +29,10 @@
 // ForceMethod::tool_stiffness: penalty, the sum of its contacts' k r r^T / k b n n^T; insert
 // spring, k per sticking spring and k across the slip direction per slipping one): that tangent
 // holds the tissue frozen, so the relaxed slope cannot exceed it. The frozen tangent itself
-// (StiffnessSource::method, what issue #4 sent) predicts one step well but a round trip badly:
-// stroking along the tumour the penalty contact's tangent leans with the force direction while
-// the dimple travels with the tool, so the delayed model released a contact the server still
-// held, and the 50-ms sweep's force RMS error was 0.24 of the 0-ms peak against 0.13 with the
-// secant (docs/LATENCY.md, "What was wrong"). Deformable model: no tangent (its frozen-state
+// (StiffnessSource::method) predicts one step well but a round trip badly: stroking along the
+// tumour, the penalty contact's tangent leans with the force direction while the dimple travels
+// with the tool, so a delayed model releases a contact the server still holds (docs/LATENCY.md
+// compares the two sources under delay). Deformable model: no tangent (its frozen-state
 // tangent is 0; the felt stiffness is the tissue's compliance), the secant alone. The secant,
 // from what every method gives, (tool, force) per step:
 //   minimise  sum_i w_i |df_i - K dx_i|^2 + lambda |K - K_0|^2      (dx_i, df_i: step to step)
@@ -51,17 +57,10 @@
 //    The client's map step (Eq. 1) then scales forces down into the 0-2 N range, which only lowers
 //    the stiffness felt.
 // The estimator resets whenever the contact is lost, so a new contact starts from the prior.
-
-#include "hvss/v1/wire.pb.h"
-#include "server/loop/simulation.h"
-
-#include <Eigen/Core>
-
-namespace hvss::network {
-
-// Which stiffness the model carries (see "Where S comes from" above).
+//
+// Which stiffness the model carries (see "Where S comes from", above).
 enum class StiffnessSource {
-  method,   // the force method's own tangent when it has one, else the secant (issue #4)
+  method,   // the force method's own tangent when it has one, else the secant
   secant,   // the secant always
   bounded,  // the secant, its normal stiffness at most the method's tangent's (the default)
 };

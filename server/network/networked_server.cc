@@ -408,9 +408,9 @@ class Server {
 
   // Main thread after the simulation thread ended: a last KEYFRAME at `step` for every object,
   // and the exact final positions for the summary. A keyframe, not a delta: a receiver that lost
-  // a delta the 16-deep reliable history could no longer repair (heavy loss, issue #8's lossy
-  // fault test) is out of sync until the next keyframe, and after the last step there is no next
-  // one; the keyframe resynchronises every receiver to the final state, late joiners included
+  // a delta the 16-deep reliable history could no longer repair (heavy loss, as in
+  // tests/faults/lossy_network_test.cc) is out of sync until the next keyframe, and after the
+  // last step there is no next one; the keyframe resynchronises every receiver to the final state, late joiners included
   // (transient-local).
   void publish_final_meshes(uint64_t step) {
     v1::MeshDelta delta;

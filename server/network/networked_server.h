@@ -1,5 +1,5 @@
 #pragma once
-// The networked server (issue #4): the simulation at the scene's fixed rate, driven by the seats'
+// The networked server: the simulation at the scene's fixed rate, driven by the seats'
 // ToolCommands over DDS, publishing Feedback every step, SessionStatus every second and the
 // deformable objects' meshes (a keyframe per object at start and every keyframe_interval_s, so a
 // late joiner or a receiver that lost a delta resynchronises; deltas at mesh_rate_hz between).
@@ -8,7 +8,7 @@
 // server's final mesh within the codec's bound (summary.final_meshes, mesh_error_bound_m). The
 // server waits (bounded) for its readers to acknowledge both before it exits.
 //
-// Threads and hand-over (DESIGN.md, Data flow):
+// Threads and hand-over (docs/ARCHITECTURE.md):
 //  * Cyclone's listener thread decodes ToolCommands into the Reader's latest-value slot; it does
 //    nothing else (no writes from listener callbacks);
 //  * the simulation thread wakes at absolute deadlines (clock_nanosleep TIMER_ABSTIME on
@@ -45,7 +45,7 @@ struct NetworkedServerOptions {
   double mesh_scale_m = 1e-6;         // delta quantization step
   double mesh_threshold_m = 1e-5;     // smallest vertex change a delta sends
   transport::DdsConfigOptions dds;    // e.g. the --security fragment (security_config.h)
-  netsim::LinkImpairment impairment;  // latency injection on every topic (issue #5); none
+  netsim::LinkImpairment impairment;  // latency injection on every topic (docs/LATENCY.md); none
 };
 
 // One object's exact positions (doubles, x0 y0 z0 x1 ...) at the step of its last mesh message.

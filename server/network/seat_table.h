@@ -1,5 +1,5 @@
 #pragma once
-// Which seats' tools are in the scene (multi-seat, issues #4 and #7).
+// Which seats' tools are in the scene (multi-seat, docs/MULTISEAT.md).
 //
 // A seat's tool is present while its newest ToolCommand is younger than the lease
 // (transport::kCommandLeaseMs): the transport's exclusive ownership already hands each seat the
