@@ -410,8 +410,8 @@ class Server {
   // and the exact final positions for the summary. A keyframe, not a delta: a receiver that lost
   // a delta the 16-deep reliable history could no longer repair (heavy loss, as in
   // tests/faults/lossy_network_test.cc) is out of sync until the next keyframe, and after the
-  // last step there is no next one; the keyframe resynchronises every receiver to the final state, late joiners included
-  // (transient-local).
+  // last step there is no next one; the keyframe resynchronises every receiver to the final
+  // state, late joiners included (transient-local).
   void publish_final_meshes(uint64_t step) {
     v1::MeshDelta delta;
     for (auto& m : meshes_) {
