@@ -47,7 +47,7 @@ add_executable(hvss-client app/main.cc)
 target_link_libraries(hvss-client PRIVATE hvss_client hvss_client_network hvss_loop hvss_cli
                       nlohmann_json::nlohmann_json)
 
-# hvss-observe (issue #7): follows a session with no device; ParaView series and PNG snapshots.
+# hvss-observe: follows a session with no device; ParaView series and PNG snapshots.
 add_library(hvss_observe STATIC
   observe/observer.cc
   observe/pvd_series.cc

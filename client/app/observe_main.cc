@@ -1,4 +1,4 @@
-// hvss-observe: follows a session with no device (issue #7, client/observe/observer.h).
+// hvss-observe: follows a session with no device (client/observe/observer.h).
 //   --domain N --session NAME      the session (DDS partition) to follow; loopback DDS unless
 //                                  CYCLONEDDS_URI names a config (common/transport/dds_config.h)
 //   --security DIR                 DDS Security with this participant's certificates and signed

@@ -35,7 +35,7 @@ struct DeviceLimits {
   Eigen::Vector3d max_stiffness{1860.0, 2350.0, 1480.0};                // N/m per axis
 };
 
-// PHANToM Desktop figures from SensAble's specification sheet (the values PAPER.md quotes):
+// PHANToM Desktop figures from SensAble's specification sheet (the values docs/PAPER.md quotes):
 // 7.9 N peak, 1.75 N continuous, > 160 W x 120 H x 120 D mm, 1.86 / 2.35 / 1.48 N/mm.
 inline DeviceLimits phantom_desktop_limits() { return DeviceLimits{}; }
 

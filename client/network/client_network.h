@@ -1,5 +1,5 @@
 #pragma once
-// The client's DDS side (issue #4): carries the servo loop's ToolCommands to the server and the
+// The client's DDS side: carries the servo loop's ToolCommands to the server and the
 // server's Feedback back into the servo loop, without the servo loop ever waiting on DDS.
 //
 //   servo tick --publish()--> SpscRing (preallocated, wait-free push; full = counted drop)
@@ -48,7 +48,7 @@ struct ClientNetworkOptions {
   // takes a trainee's seat over with a higher one and hands it back by stopping.
   int32_t ownership_strength = 0;
   uint64_t client_id = 0;  // 0: a random non-zero id
-  netsim::LinkImpairment impairment;  // latency injection on every topic (issue #5); none
+  netsim::LinkImpairment impairment;  // latency injection on every topic (docs/LATENCY.md); none
 };
 
 struct ClientNetworkStats {

@@ -1,32 +1,9 @@
 #pragma once
-// Receiver side of the mesh stream (issue #4): rebuilds the server's deformable objects from
-// MeshKeyframe (reliable, transient-local: a late joiner gets the latest one per object) and the
-// MeshDeltas between them (common/transport/mesh_codec.h: each component within
-// max(scale / 2, threshold) of the server's positions at the delta's step).
-//
-// MeshReceiver is the rule, without DDS or threads, so it is unit-tested directly:
-//  * a keyframe (re)starts an object: its positions become the state at keyframe.step. A keyframe
-//    older than a state that is in sync is stale (the transient-local copy arriving after live
-//    deltas moved on) and ignored; one of the wrong size, or with another name or vertex count
-//    than the object's first keyframe (topology comes from the scene and never changes), is
-//    malformed and dropped;
-//  * a delta applies only on top of the exact state it was made from: base_step == the state's
-//    step. Otherwise it is rejected and counted, never applied:
-//      out_of_order  delta.step <= state step (a duplicate, or older than a newer keyframe);
-//      wrong_base    base_step != state step < delta.step: a delta in between was lost, so the
-//                    state can no longer follow the chain: the object is OUT OF SYNC;
-//      no_keyframe   no keyframe yet for the object, or out of sync: waits for the next keyframe;
-//      malformed     name or sizes inconsistent, indices not strictly increasing or out of range,
-//                    scale not positive and finite, step <= base_step. If it was the delta the
-//                    state was waiting for (base_step == state step) the chain is broken, and the
-//                    object goes out of sync too.
-//  * the next keyframe resynchronises an out-of-sync object (counted in resyncs).
-//
-// MeshSubscriber wires a MeshReceiver to DDS: the transport's Readers drop malformed payloads
-// first (codec.h, counted as transport drops), their listener callbacks feed the receiver under a
-// mutex (the network side, never the servo thread), and SessionStatus tells which step the server
-// ended at (SESSION_STOPPING carries the step of its last mesh message, so
-// wait_for_final_step() can tell when the reconstruction is the server's final mesh).
+// Receiver side of the mesh stream: rebuilds the server's deformable objects from MeshKeyframe
+// (reliable, transient-local: a late joiner gets the latest one per object) and the MeshDeltas
+// between them (common/transport/mesh_codec.h: each component within max(scale / 2, threshold) of
+// the server's positions at the delta's step).
+// MeshReceiver holds the rules (unit-tested without DDS); MeshSubscriber feeds it from DDS.
 
 #include "common/transport/drop_counters.h"
 #include "hvss/v1/wire.pb.h"
@@ -76,6 +53,23 @@ struct ReceivedMesh {
   std::vector<double> positions;  // x0 y0 z0 x1 ..., m
 };
 
+// The rules (no DDS, no threads, so unit-tested directly):
+//  * a keyframe (re)starts an object: its positions become the state at keyframe.step. A keyframe
+//    older than a state that is in sync is stale (the transient-local copy arriving after live
+//    deltas moved on) and ignored; one of the wrong size, or with another name or vertex count
+//    than the object's first keyframe (topology comes from the scene and never changes), is
+//    malformed and dropped;
+//  * a delta applies only on top of the exact state it was made from: base_step == the state's
+//    step. Otherwise it is rejected and counted, never applied:
+//      out_of_order  delta.step <= state step (a duplicate, or older than a newer keyframe);
+//      wrong_base    base_step != state step < delta.step: a delta in between was lost, so the
+//                    state can no longer follow the chain: the object is OUT OF SYNC;
+//      no_keyframe   no keyframe yet for the object, or out of sync: waits for the next keyframe;
+//      malformed     name or sizes inconsistent, indices not strictly increasing or out of range,
+//                    scale not positive and finite, step <= base_step. If it was the delta the
+//                    state was waiting for (base_step == state step) the chain is broken, and the
+//                    object goes out of sync too.
+//  * the next keyframe resynchronises an out-of-sync object (counted in resyncs).
 class MeshReceiver {
  public:
   MeshResult on_keyframe(const hvss::v1::MeshKeyframe& kf);
@@ -113,6 +107,11 @@ struct MeshSubscriberSnapshot {
   uint32_t seats = 0, seats_connected = 0;  // its seats, and those whose tool is in the scene
 };
 
+// MeshSubscriber wires a MeshReceiver to DDS: the transport's Readers drop malformed payloads
+// first (codec.h, counted as transport drops), their listener callbacks feed the receiver under a
+// mutex (the network side, never the servo thread), and SessionStatus tells which step the server
+// ended at (SESSION_STOPPING carries the step of its last mesh message, so
+// wait_for_final_step() can tell when the reconstruction is the server's final mesh).
 class MeshSubscriber {
  public:
   // Subscribes to MeshKeyframe, MeshDelta and SessionStatus on the participant's session.

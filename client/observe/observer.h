@@ -1,9 +1,9 @@
 #pragma once
-// hvss-observe's run: follows a session with no device (issue #7). It subscribes to the session's
-// MeshKeyframe / MeshDelta / SessionStatus (client/network/mesh_receiver.h: a late joiner gets the
-// transient-local keyframe of every object, then applies the deltas made from it), logs one status
-// line per second, and optionally saves ParaView frames (pvd_series.h) at a fixed wall-clock rate
-// and a PNG of the last state (snapshot_renderer.h).
+// hvss-observe's run: follows a session with no device (docs/MULTISEAT.md). It subscribes to the
+// session's MeshKeyframe / MeshDelta / SessionStatus (client/network/mesh_receiver.h: a late joiner
+// gets the transient-local keyframe of every object, then applies the deltas made from it), logs
+// one status line per second, and optionally saves ParaView frames (pvd_series.h) at a fixed
+// wall-clock rate and a PNG of the last state (snapshot_renderer.h).
 //
 // It ends on the stop flag (SIGINT/SIGTERM), after duration_s, or - with until_server_stops - once
 // the server has said SESSION_STOPPING and every object it named is in sync at the announced final

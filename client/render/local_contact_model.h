@@ -5,30 +5,6 @@
 //   f(x) = f_ref + K (x - x_ref)        (x: the CURRENT device position, evaluated every tick)
 // K is 3x3 (N/m), usually -k n n^T for a contact of stiffness k with the unit normal n pointing out
 // of the tissue towards the tool, so pressing in (x moving along -n) pushes back along +n.
-//
-// Unilateral rule: tissue pushes, it never pulls. If the linearised force has a negative
-// component along n (the tool has moved out past where the linearisation says the contact ends),
-// the model is outside its range and the contact is RELEASED: f = 0 (not just the normal
-// component removed: a tangential force with no normal load would be friction from nothing).
-// For the usual K = -k n n^T with f_ref along n the force is along n, so it reaches 0 continuously
-// at the release point. A model whose normal is zero has no unilateral rule (a pure force field).
-//
-// Successive models are CROSS-FADED, not switched (ContactModelBlender), and what is cross-faded
-// is each model's own unilateral, clamped force at the current position, not the models' affine
-// fields: F(x) = sum_i w_i f_i(x), each f_i released on its own normal. A model that arrives far
-// out of date (400 ms round trip, or a burst after jitter) and is evaluated far outside its range
-// then fades in as the zero it says (released), not as the large pulling force its linearisation
-// extrapolates there, which blended with the other models' fields would drag the blend past its
-// release for a tick or two (docs/LATENCY.md, "What changed", traces at 200 ms). Each model's
-// increment is ramped in linearly over fade_ticks ticks (a moving average of the model stream, a
-// box FIR of fade_ticks): w_i = r(age_i) - r(age_(i+1)), r(a) = min(1, a / fade_ticks), which is
-// continuous in time (a new model enters with weight r(0) = 0), sums to one, and reaches
-// exactly zero fade_ticks ticks after the model's successor arrived, so the blender keeps at most
-// fade_ticks + 1 models. The x-dependence (the stiffness the user feels when moving) passes with
-// no lag at all: a lag inside the stiff position loop would make the wall unstable.
-//
-// The value type is trivially copyable (std::array, not Eigen) because it crosses threads in a
-// concurrency::TripleBuffer.
 
 #include <Eigen/Core>
 
@@ -38,6 +14,7 @@
 
 namespace hvss::render {
 
+// Trivially copyable (std::array, not Eigen): it crosses threads in a concurrency::TripleBuffer.
 struct LocalContactModel {
   bool valid = false;                          // false: no contact (the client fades to no force)
   std::array<double, 3> contact_point{};       // p, m, on the tissue surface (informative)
@@ -78,18 +55,37 @@ struct AffineForceField {
   Eigen::Vector3d evaluate(const Eigen::Vector3d& x) const noexcept;
 };
 
+// Unilateral rule: tissue pushes, it never pulls. If the linearised force has a negative
+// component along n (the tool has moved out past where the linearisation says the contact ends),
+// the model is outside its range and the contact is RELEASED: f = 0 (not just the normal
+// component removed: a tangential force with no normal load would be friction from nothing).
+// For the usual K = -k n n^T with f_ref along n the force is along n, so it reaches 0 continuously
+// at the release point. A model whose normal is zero has no unilateral rule (a pure force field).
+//
 // f(x) of one model, unilateral rule included (0 for an invalid model).
 Eigen::Vector3d evaluate(const LocalContactModel& model, const Eigen::Vector3d& x) noexcept;
 
+// Successive models are CROSS-FADED, not switched (ContactModelBlender), and what is cross-faded is
+// each model's own unilateral, clamped force at the current position, not the models' affine
+// fields: F(x) = sum_i w_i f_i(x), each f_i released on its own normal. A model that arrives far
+// out of date (400 ms round trip, or a burst after jitter) and is evaluated far outside its range
+// then fades in as the zero it says (released), not as the large pulling force its linearisation
+// extrapolates there, which blended with the other models' fields would drag the blend past its
+// release for a tick or two (docs/LATENCY.md, the 200 ms traces). Each model's increment is ramped
+// in linearly over fade_ticks ticks (a moving average of the model stream, a box FIR of
+// fade_ticks): w_i = r(age_i) - r(age_(i+1)), r(a) = min(1, a / fade_ticks), which is continuous in
+// time (a new model enters with weight r(0) = 0), sums to one, and reaches exactly zero fade_ticks
+// ticks after the model's successor arrived, so the blender keeps at most fade_ticks + 1 models.
+// The x-dependence (the stiffness the user feels when moving) passes with no lag at all: a lag
+// inside the stiff position loop would make the wall unstable.
+//
 // Cross-fades each newly set model in over fade_ticks ticks (see above). Per tick: tick() then
 // evaluate(x). noexcept and no allocation after construction (room for fade_ticks + 1 models is
 // reserved there); a value type.
 class ContactModelBlender {
  public:
   // 32 ms at 1 kHz (8 server steps at 250 Hz). The fade is also a low-pass on the model stream:
-  // the restart-from-the-current-blend fade of 16 ticks this replaced averaged over ~14 ms (an
-  // exponential); a box of 16 ticks averages less and let the 200 ms runs bounce, a box of 32
-  // does not (docs/LATENCY.md, "What changed").
+  // with a box of 16 ticks the 200 ms runs bounce, with a box of 32 they do not (docs/LATENCY.md).
   static constexpr int kDefaultFadeTicks = 32;
 
   // Throws std::invalid_argument if fade_ticks < 1 (setup time). fade_ticks = 1 switches at once.

@@ -18,7 +18,8 @@ const FeedbackWatchdogConfig& checked(const FeedbackWatchdogConfig& c) {
   require(std::isfinite(c.timeout_periods) && c.timeout_periods > 0,
           "timeout_periods must be finite and > 0");
   require(c.server_period_s * c.timeout_periods < 10, "the timeout must be below 10 s");
-  // Issue #5: 50-100 ms. Shorter is felt as a knock; longer keeps rendering a world that is gone.
+  // 50-100 ms (feedback_watchdog.h): shorter is felt as a knock; longer keeps rendering a world
+  // that is gone.
   require(std::isfinite(c.fade_s) && c.fade_s >= 0.05 - 1e-12 && c.fade_s <= 0.1 + 1e-12,
           "fade_s must be in [0.05, 0.1] s");
   return c;

@@ -1,5 +1,5 @@
 #pragma once
-// Feedback watchdog (issue #5): when the newest server feedback is older than a bound (default 3
+// Feedback watchdog: when the newest server feedback is older than a bound (default 3
 // server periods) the client's force is faded smoothly to zero; when feedback comes back (or
 // arrives for the first time) the force ramps up again over the same time.
 //

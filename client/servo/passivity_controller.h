@@ -5,8 +5,22 @@
 // Everything between the hand and the server -- the local model, its cross-fades, the network
 // delay, the watchdog -- is one one-port seen from the device. It is passive if it never gives
 // back more energy than the hand put in. The PO measures that energy every tick, and when the
-// port has generated energy the PC adds just enough damping to dissipate it.
-//
+// port has generated energy the PC adds just enough damping to dissipate it. Observer, controller
+// and their bounds are stated above PassivityController.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+
+namespace hvss::servo {
+
+struct PassivityConfig {
+  double period_s = 1e-3;   // servo period dT
+  double max_force = 7.9;   // N (the device's peak force)
+  double min_speed = 1e-4;  // m/s; below it no damping is added
+  double max_damping = 80;  // N s/m cap on alpha; 0: no cap (only the force bound)
+};
+
 // Sign convention. F is the force the device applies to the hand (what device.write() gets), v
 // the device velocity. The hand pushes on the port with -F, so the power flowing INTO the virtual
 // side is -F.v, and the observed energy (H&R's passivity observer, sampled with period dT) is
@@ -47,20 +61,6 @@
 //
 // If a later stage changes the force (the rate limit of force_safety), call written() with what
 // the device actually got: the observer books the force really held. noexcept, no allocation.
-
-#include <Eigen/Core>
-
-#include <cstdint>
-
-namespace hvss::servo {
-
-struct PassivityConfig {
-  double period_s = 1e-3;   // servo period dT
-  double max_force = 7.9;   // N (the device's peak force)
-  double min_speed = 1e-4;  // m/s; below it no damping is added
-  double max_damping = 80;  // N s/m cap on alpha; 0: no cap (only the force bound)
-};
-
 class PassivityController {
  public:
   // Throws std::invalid_argument for a non-finite or non-positive period, max_force, a negative

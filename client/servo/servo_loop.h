@@ -1,40 +1,10 @@
 #pragma once
-// The client's 1 kHz servo tick (DESIGN.md, Data flow):
+// The client's 1 kHz servo tick (docs/ARCHITECTURE.md):
 //   device.read() -> publish ToolCommand (CommandSink) -> take the latest Feedback (TripleBuffer,
 //   filled by the network thread) -> local contact model at the CURRENT position -> map (Eq. 1,
 //   haptics::ForceMap, commonForce from haptics::CommonForceEstimator) -> smooth (Algorithm II,
 //   haptics::ForceSmoother) -> watchdog scale (feedback_watchdog.h) -> passivity controller
 //   (passivity_controller.h) -> safety (force_safety.h) -> device.write().
-//
-// Two paths through map and smooth, chosen per feedback packet:
-//  * LOCAL MODEL (use_local_model and the packet's model is valid): the model is cross-faded in
-//    (render::ContactModelBlender, model_fade_ticks), evaluated at the current device position
-//    every tick and mapped. It is NOT passed through the smoother: the smoother is a ramp of
-//    stepAmount (64) ticks and acts as a 64 ms lag, and a lag inside the stiff position loop of a
-//    wall makes it oscillate. Jumps between models are removed by the cross-fade instead. The
-//    map multiplies the model's stiffness by up to its slope at zero, so each model's stiffness
-//    is first scaled to keep that product within the device's (client/render/stiffness_limit.h),
-//    and the map's commonForce follows its estimate through a lag (common_force_follow_s) so the
-//    map's gain never steps.
-//  * RESPONSE FORCE (no valid model, or use_local_model off = the paper's pipeline): the packet's
-//    response force is mapped and submitted to the ForceSmoother ONLY when a NEW feedback seq
-//    arrives; the smoother ticks every servo tick (Algorithm II as intended, PAPER.md).
-// The device force is the sum of the two (in steady state one of them is zero; while switching,
-// one fades out as the other ramps in, so there is no jump either way), then safety.
-// A feedback packet with any non-finite number is a server fault: both paths drop to zero at once
-// and the device gets zero force on that tick (counted in rejected_feedback()).
-//
-// Watchdog and passivity guard (issue #5) are off by default: a ServoConfig{} loop renders the
-// latest packet indefinitely, as the #4 tests (one packet, seconds of ticks) expect. Turn them on
-// for networked runs. The watchdog is fed the servo time at which each new feedback seq is first
-// seen by the tick (within one tick of its receive stamp, and on the tick's own clock whatever
-// clock the network thread stamped with). The passivity controller gets the device velocity and
-// the device's max force, and is told the force safety actually let through (its rate limit).
-// While the watchdog's scale is exactly 0 (server lost) the passivity controller is not run and
-// its energy is reset: the device gets exactly zero force, and a reconnect starts fresh books.
-//
-// The commonForce estimate is fed with the unmapped response magnitude every tick (time in
-// contact), and the map follows it when adaptive_common_force is on.
 //
 // tick() is noexcept and does not allocate, lock, log or make system calls other than the
 // device's own; everything it needs is built in the constructor. run() adds the timing loop.
@@ -101,6 +71,36 @@ struct TraceRow {
   double damping_ns_m = 0;           // passivity controller damping this tick, N s/m
 };
 
+// Two paths through map and smooth, chosen per feedback packet:
+//  * LOCAL MODEL (use_local_model and the packet's model is valid): the model is cross-faded in
+//    (render::ContactModelBlender, model_fade_ticks), evaluated at the current device position
+//    every tick and mapped. It is NOT passed through the smoother: the smoother is a ramp of
+//    stepAmount (64) ticks and acts as a 64 ms lag, and a lag inside the stiff position loop of a
+//    wall makes it oscillate. Jumps between models are removed by the cross-fade instead. The
+//    map multiplies the model's stiffness by up to its slope at zero, so each model's stiffness
+//    is first scaled to keep that product within the device's (client/render/stiffness_limit.h),
+//    and the map's commonForce follows its estimate through a lag (common_force_follow_s) so the
+//    map's gain never steps.
+//  * RESPONSE FORCE (no valid model, or use_local_model off = the paper's pipeline): the packet's
+//    response force is mapped and submitted to the ForceSmoother ONLY when a NEW feedback seq
+//    arrives; the smoother ticks every servo tick (Algorithm II as intended: one increment per
+//    tick, docs/PAPER.md).
+// The device force is the sum of the two (in steady state one of them is zero; while switching,
+// one fades out as the other ramps in, so there is no jump either way), then safety.
+// A feedback packet with any non-finite number is a server fault: both paths drop to zero at once
+// and the device gets zero force on that tick (counted in rejected_feedback()).
+//
+// Watchdog and passivity guard are off by default: a ServoConfig{} loop renders the latest packet
+// indefinitely (tests feed one packet for seconds of ticks). Turn them on for networked runs. The
+// watchdog is fed the servo time at which each new feedback seq is first seen by the tick (within
+// one tick of its receive stamp, and on the tick's own clock whatever clock the network thread
+// stamped with). The passivity controller gets the device velocity and the device's max force, and
+// is told the force safety actually let through (its rate limit). While the watchdog's scale is
+// exactly 0 (server lost) the passivity controller is not run and its energy is reset: the device
+// gets exactly zero force, and a reconnect starts fresh books.
+//
+// The commonForce estimate is fed with the unmapped response magnitude every tick (time in
+// contact), and the map follows it when adaptive_common_force is on.
 class ServoLoop {
  public:
   // `device` and `sink` (may be null: no network) must outlive the loop. Throws
