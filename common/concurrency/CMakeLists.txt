@@ -1,4 +1,4 @@
-# hvss_concurrency: single-writer handover structures between threads (DESIGN.md, Data flow):
+# hvss_concurrency: single-writer handover structures between threads (docs/ARCHITECTURE.md):
 # a wait-free triple buffer for latest values and a bounded SPSC ring for streams (trace rows).
 add_library(hvss_concurrency INTERFACE)
 target_include_directories(hvss_concurrency INTERFACE ${PROJECT_SOURCE_DIR})

@@ -1,7 +1,7 @@
 #pragma once
-// Bounded single-producer single-consumer FIFO with storage allocated once at construction.
-// The servo loop pushes one trace row per tick and a writer thread drains them to a file
-// (DESIGN.md: the servo loop never allocates, locks or logs synchronously). try_push() and
+// Bounded single-producer single-consumer FIFO with storage allocated once at construction. The
+// servo loop pushes one trace row per tick and a writer thread drains them to a file (the servo
+// loop never allocates, locks or logs synchronously: docs/ARCHITECTURE.md). try_push() and
 // try_pop() are wait-free (two atomic loads, one store); when the ring is full try_push() returns
 // false and the caller counts the drop instead of waiting for the consumer.
 //

@@ -2,7 +2,7 @@
 // Latest-value handover between exactly one writer thread and one reader thread, wait-free on
 // both sides (each operation is one atomic exchange plus a copy of T; no loop, no lock, no
 // allocation). Used where the reader wants the NEWEST value and may skip intermediate ones: the
-// network thread hands Feedback to the 1 kHz servo loop this way (DESIGN.md, Data flow).
+// network thread hands Feedback to the 1 kHz servo loop this way (docs/ARCHITECTURE.md).
 //
 // Three slots: the writer owns one ("back"), the reader owns one ("front"), the third ("middle")
 // holds the latest published value. publish() fills back and swaps it with middle, marking middle

@@ -3,7 +3,23 @@
 // of the distribution of |F| during contact. The paper gives no value and no method; a fixed
 // constant is wrong as soon as the tissue, tool or force method (penalty / deformable model /
 // insert spring, whose magnitudes differ by orders) changes, so ForceMap can take this estimate.
-//
+// A log-spaced histogram with exponential forgetting, and a held mode (see the estimator).
+
+#include <array>
+
+#include <Eigen/Core>
+
+namespace hvss::haptics {
+
+struct CommonForceEstimatorConfig {
+  double min_force = 1e-2;        // [N] below: not in contact, sample ignored
+  double max_force = 1e5;         // [N] top of the histogram (7 decades with min_force)
+  double time_constant = 2.0;     // tau [s]: forgetting time, "the last tau seconds of contact"
+  double min_contact_time = 0.1;  // [s] of (decayed) contact before the estimate is used
+  double fallback = 1.0;          // [N] estimate before that (and after reset())
+  double mode_hysteresis = 1.0;   // h >= 1: the held mode bin changes when outweighed h times
+};
+
 // Method: a histogram of |F| over LOG-spaced bins (forces span decades; a relative resolution is
 // what matters for a softness parameter), with exponential forgetting: each contact sample adds
 // weight dt to its bin after all bins are multiplied by exp(-dt/tau). The histogram therefore
@@ -26,22 +42,6 @@
 //
 // Per tick: add() is O(kBins) multiply-adds, noexcept, no allocation (fixed std::array), no
 // locks; the object is a plain copyable value.
-
-#include <array>
-
-#include <Eigen/Core>
-
-namespace hvss::haptics {
-
-struct CommonForceEstimatorConfig {
-  double min_force = 1e-2;        // [N] below: not in contact, sample ignored
-  double max_force = 1e5;         // [N] top of the histogram (7 decades with min_force)
-  double time_constant = 2.0;     // tau [s]: forgetting time, "the last tau seconds of contact"
-  double min_contact_time = 0.1;  // [s] of (decayed) contact before the estimate is used
-  double fallback = 1.0;          // [N] estimate before that (and after reset())
-  double mode_hysteresis = 1.0;   // h >= 1: the held mode bin changes when outweighed h times
-};
-
 class CommonForceEstimator {
  public:
   static constexpr int kBins = 64;  // 7 decades / 64 bins: 29% per bin, parabola refines

@@ -12,7 +12,7 @@
 // Every axis shares the factor 2*atan(...)*T/(pi*forceMax), so Eq. 1 is a uniform scaling of the
 // vector and its largest component becomes (2T/pi)*atan((forceMax - pi)/(4c)): an arctan
 // saturation towards T, with commonForce setting the softness. That is the intent. As printed it
-// is defective (PAPER.md, "Known defects"; PrintedForceMap reproduces it and the tests show it):
+// is defective (docs/PAPER.md; PrintedForceMap reproduces it and the tests show it):
 //  * forceMax < pi: the atan argument is negative, the factor is negative and the force the user
 //    feels points the opposite way (pushes the tool INTO the tissue);
 //  * forceMax = pi: zero output (a 3.14 N response is felt as nothing, whatever the units);
@@ -22,22 +22,7 @@
 //  * forceMax is the infinity norm, so the bound T holds per component, not for the vector: a
 //    diagonal force maps to up to sqrt(3)*T, and the map depends on the orientation of the axes.
 //
-// ForceMap is the corrected map used by default. It keeps Eq. 1's arctan shape and softness but
-// drops the "- pi" shift and replaces the infinity norm by the Euclidean norm:
-//   |F_out| = (2T/pi) * atan(|F| / (k*c)),   F_out = |F_out| * F/|F|,   F_out(0) = 0,
-// with k = 4 (Eq. 1's constant; configurable). Equivalently |F_out| = T*(2/pi)*atan(pi|F|/(2Ts))
-// with softness s = pi*k*c/(2T), the inverse of the slope at zero.
-// Properties: continuous (Lipschitz with constant slope_at_zero()), strictly increasing in |F|,
-// direction preserved, < T for every finite input, |F| = k*c maps to T/2, |F| = c maps to
-// (2/pi)*atan(1/k)*T (0.156*T for k = 4), slope at zero 2T/(pi*k*c) (finite). For an axis-aligned
-// force of size M it differs from Eq. 1 by (2T/pi)*(atan(M/(kc)) - atan((M-pi)/(kc))), at most
-// T/(2c) and falling like 1/M^2: for the large forces the paper maps the two agree.
-//
-// Why the vector is scaled as a whole: applying the saturating curve to each axis independently
-// (scaled_a = g(|f_a|) * sign(f_a)) compresses the large component much more than the small ones,
-// so the output turns towards the diagonal (T = 2 N, c = 1 N: (100, 10, 0) N -> (0.97T, 0.76T, 0),
-// from 5.7 deg to 38 deg off the x axis). A force that changes direction feels like a different
-// contact; so the corrected map computes one gain from |F| and multiplies the whole vector by it.
+// ForceMap is the corrected map used by default (formula and reasons above ForceMap).
 //
 // Per-tick use: apply() is noexcept, allocation-free and branch-light (value types only).
 
@@ -66,7 +51,22 @@ struct ForceMapConfig {
   double softness = 4.0;         // k: |F| = k*c maps to T/2 (Eq. 1 uses k = 4)
 };
 
-// The corrected map (see the header comment for the formula and why).
+// ForceMap is the corrected map used by default. It keeps Eq. 1's arctan shape and softness but
+// drops the "- pi" shift and replaces the infinity norm by the Euclidean norm:
+//   |F_out| = (2T/pi) * atan(|F| / (k*c)),   F_out = |F_out| * F/|F|,   F_out(0) = 0,
+// with k = 4 (Eq. 1's constant; configurable). Equivalently |F_out| = T*(2/pi)*atan(pi|F|/(2Ts))
+// with softness s = pi*k*c/(2T), the inverse of the slope at zero.
+// Properties: continuous (Lipschitz with constant slope_at_zero()), strictly increasing in |F|,
+// direction preserved, < T for every finite input, |F| = k*c maps to T/2, |F| = c maps to
+// (2/pi)*atan(1/k)*T (0.156*T for k = 4), slope at zero 2T/(pi*k*c) (finite). For an axis-aligned
+// force of size M it differs from Eq. 1 by (2T/pi)*(atan(M/(kc)) - atan((M-pi)/(kc))), at most
+// T/(2c) and falling like 1/M^2: for the large forces the paper maps the two agree.
+//
+// Why the vector is scaled as a whole: applying the saturating curve to each axis independently
+// (scaled_a = g(|f_a|) * sign(f_a)) compresses the large component much more than the small ones,
+// so the output turns towards the diagonal (T = 2 N, c = 1 N: (100, 10, 0) N -> (0.97T, 0.76T, 0),
+// from 5.7 deg to 38 deg off the x axis). A force that changes direction feels like a different
+// contact; so the corrected map computes one gain from |F| and multiplies the whole vector by it.
 class ForceMap {
  public:
   ForceMap() noexcept : ForceMap(ForceMapConfig{}) {}

@@ -10,9 +10,15 @@
 //   while step < stepAmount do feedbackForce += stepForce; step++ end while
 //   setPhantomForce(feedbackForce)
 // The while loop runs all stepAmount increments inside ONE call, so the force sent to the device
-// jumps straight to the new response: no smoothing in time at all (PAPER.md, "Known defects";
+// jumps straight to the new response: no smoothing in time at all (docs/PAPER.md;
 // printed_algorithm_ii() reproduces it). The text says the interpolation should span 50-100 ms,
-// i.e. the intent is ONE increment per haptic tick. ForceSmoother does that:
+// i.e. the intent is ONE increment per haptic tick. ForceSmoother does that (see the class).
+
+#include <Eigen/Core>
+
+namespace hvss::haptics {
+
+// Algorithm II with one increment per servo tick:
 //  * submit(response): if it differs from the last response, restart the ramp FROM THE CURRENT
 //    OUTPUT (not from the previous target): stepForce = (response - output) / stepAmount;
 //  * tick(): one increment per servo tick while step < stepAmount; the last increment lands
@@ -28,11 +34,6 @@
 // staircase and solver noise in the force. 64 ms also covers several lost 500 Hz packets.
 //
 // Per tick: submit() and tick() are noexcept, allocation- and lock-free; plain value type.
-
-#include <Eigen/Core>
-
-namespace hvss::haptics {
-
 class ForceSmoother {
  public:
   static constexpr int kDefaultStepAmount = 64;

@@ -6,7 +6,7 @@
 // constant force gives 0 whatever its size, a step of height h gives h^2/n, and the same step
 // ramped over S ticks by the smoother gives S*(h/S)^2/n = h^2/(S*n), S times less.
 // It depends on the sampling rate and on the scale of the force, so Table III's "after smoothing"
-// column also contains the map step's scale-down (PAPER.md): compute it for map alone and for
+// column also contains the map step's scale-down (docs/PAPER.md): compute it for map alone and for
 // map + smooth to see what each step does.
 //
 // n < 2 gives 0. Non-finite samples propagate (it is a diagnostic, not a device signal).

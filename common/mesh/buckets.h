@@ -9,8 +9,8 @@
 namespace hvss::mesh {
 
 // Items grouped by a small integer key (a vertex index) with one counting sort: the items of key
-// k are order[start[k] .. start[k + 1]). Linear time, where a comparison sort of 4T faces was the
-// bottleneck; the small per-vertex groups are then cheap to sort.
+// k are order[start[k] .. start[k + 1]). Linear time, where a comparison sort of 4T faces would be
+// the bottleneck; the small per-vertex groups are then cheap to sort.
 struct Buckets {
   std::vector<std::uint32_t> start;
   std::vector<std::uint32_t> order;

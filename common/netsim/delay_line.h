@@ -1,5 +1,5 @@
 #pragma once
-// A deterministic delay line for messages on a virtual clock (issue #5: netem is compiled out of
+// A deterministic delay line for messages on a virtual clock (netem is compiled out of
 // these kernels, so latency is injected in the application). Messages go in with push(now, bytes)
 // and come out with pop_ready(now) once their delivery time has come. Everything is decided at
 // push time from the configuration and the seed, so a run replays exactly:

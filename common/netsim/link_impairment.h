@@ -1,6 +1,7 @@
 #pragma once
 // What a process (or a relay) does to the messages of every hvss topic it reads or writes when
-// latency is injected (issue #5): one delay-line configuration per direction, derived per topic.
+// latency is injected (docs/LATENCY.md): one delay-line configuration per direction, derived per
+// topic.
 //
 //   inbound   samples a participant RECEIVES pass through a delay line before its readers see
 //             them (the receive stamp is the delivery time, so measured latencies include it);

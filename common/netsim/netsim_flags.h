@@ -1,5 +1,5 @@
 #pragma once
-// The one command-line flag set for latency injection (issue #5), shared by hvss-client,
+// The one command-line flag set for latency injection (docs/LATENCY.md), shared by hvss-client,
 // hvss-server and hvss-relay so every program spells it the same way:
 //
 //   --net-delay MS          fixed one-way delay

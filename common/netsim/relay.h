@@ -1,8 +1,8 @@
 #pragma once
-// hvss-relay's bridge (issue #5): puts any DDS participant behind a "network". Every hvss topic
-// (topics.h) is read on side A and written on side B, and the other way round, each direction
-// through its own delay line per topic (transport/delayed_delivery.h, netsim/link_impairment.h),
-// so a server on domain A and a client on domain B talk as over a slow, jittery or lossy link.
+// hvss-relay's bridge (docs/LATENCY.md): puts any DDS participant behind a "network". Every hvss
+// topic (topics.h) is read on side A and written on side B, and the other way round, each direction
+// through its own delay line per topic (transport/delayed_delivery.h, netsim/link_impairment.h), so
+// a server on domain A and a client on domain B talk as over a slow, jittery or lossy link.
 //
 //   side A: domain_a / session_a          side B: domain_b / session_b
 //   reader(kind) --a_to_b line--> writer(kind)       reader(kind) <--b_to_a line-- writer(kind)
@@ -13,7 +13,7 @@
 // ignore their own samples (ParticipantOptions::ignore_own_samples), so what it writes on one
 // side is never read back and forwarded again. The two sides may share a domain id when their
 // sessions (partitions) differ. DDS writes happen on the delay lines' threads, never in a
-// listener callback (DESIGN.md).
+// listener callback (transport/reader.h).
 //
 // Reliable topics keep DDS's guarantees on each leg; across the relay a reliable sample is lost
 // only if the relay's own line is full (counted).

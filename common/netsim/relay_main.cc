@@ -1,6 +1,6 @@
 // hvss-relay: bridges two DDS domains (or two sessions of one domain) for every hvss topic, each
 // direction through a delay line (common/netsim/relay.h), so any hvss participant can be put
-// behind a slow, jittery or lossy "network" (issue #5; netem is not available on these kernels).
+// behind a slow, jittery or lossy "network" (netem is not available on these kernels).
 //
 //   hvss-server --domain 11 ...            hvss-client --server --domain 12 ...
 //   hvss-relay --domain-a 11 --domain-b 12 --net-delay 50

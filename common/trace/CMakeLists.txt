@@ -1,4 +1,4 @@
-# common/trace: durable trace files (issue #8) -- checksummed, length-delimited records
+# common/trace: durable trace files (docs/RELIABILITY.md) -- checksummed, length-delimited records
 # (record_framing.h, proto/hvss/v1/trace.proto), their writer and reader, CSV rows, and the
 # hvss-trace tool (check / csv).
 find_package(ZLIB REQUIRED)

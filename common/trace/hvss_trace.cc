@@ -1,4 +1,4 @@
-// hvss-trace: validates durable trace files and exports them as CSV (issue #8).
+// hvss-trace: validates durable trace files and exports them as CSV (docs/RELIABILITY.md).
 //   hvss-trace check FILE    "valid" with the counts (exit 0), or where the file is damaged: the
 //                            record index and byte offset of the first bad record and why, with
 //                            what before it is good (exit 1)

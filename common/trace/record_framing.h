@@ -1,5 +1,5 @@
 #pragma once
-// The framing of durable trace files (issue #8): what survives a kill -9 and what a reader can
+// The framing of durable trace files: what survives a kill -9 and what a reader can
 // check.
 //
 //   file   = magic record*

@@ -1,4 +1,4 @@
-# hvss_transport: DDS (Cyclone 0.10) + protobuf envelope (issue #4). Cyclone's headers appear only
+# hvss_transport: DDS (Cyclone 0.10) + protobuf envelope. Cyclone's headers appear only
 # in the .cc files and the internal dds_entity.h; the public headers speak protobuf and std.
 add_library(hvss_transport
   codec.cc

@@ -1,11 +1,11 @@
 #pragma once
-// Latency injection at the transport layer (issue #5): envelopes handed to submit() come out of
-// `deliver` on this object's own thread when a netsim::DelayLine says so. Used
+// Latency injection at the transport layer (docs/LATENCY.md): envelopes handed to submit() come out
+// of `deliver` on this object's own thread when a netsim::DelayLine says so. Used
 //  - by RawWriter and RawReader when their participant carries a netsim::LinkImpairment
 //    (participant.h): a writer's envelopes reach DDS late, a reader's samples reach its handler
 //    late (stamped with the delivery time), so the application code above is unchanged;
 //  - by hvss-relay (common/netsim/relay.h) between a reader on one domain and a writer on the
-//    other, which also keeps DDS writes out of the listener callback (DESIGN.md).
+//    other, which also keeps DDS writes out of the listener callback (reader.h).
 // The delay line decides when (and whether) each envelope is delivered; the payload bytes are
 // kept here, outside the line, so a 16 MiB keyframe and a 100-byte pose share one schedule.
 //

@@ -44,7 +44,7 @@ class Domain {
 };
 
 struct ParticipantOptions {
-  // Latency injection on every endpoint made from this participant (issue #5): its writers'
+  // Latency injection on every endpoint made from this participant (docs/LATENCY.md): its writers'
   // envelopes and its readers' samples pass through per-topic delay lines
   // (netsim/link_impairment.h, delayed_delivery.h). Empty: none (the default).
   netsim::LinkImpairment impairment;

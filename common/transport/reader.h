@@ -1,13 +1,14 @@
 #pragma once
-// Typed reader of one wire message kind. Receives through a Cyclone listener (the fastest path
-// measured here, DESIGN.md), decodes and checks every sample (codec.h) and hands valid ones over
+// Typed reader of one wire message kind. Receives through a Cyclone listener (the fastest path on
+// these machines, docs/ARCHITECTURE.md), decodes and checks every sample (codec.h) and hands valid
+// ones over
 //  - to an optional callback, run on the listener thread, and
 //  - to a latest-value slot the owner polls with latest() from one consumer thread.
 // Invalid samples are dropped and counted by reason (drops()), never delivered.
 //
 // The callback must return quickly and must NOT write to DDS: reliable writes issued from inside a
-// listener callback intermittently time out on Cyclone 0.10 (DESIGN.md). Hand data to another
-// thread instead (latest(), a queue), and write from there.
+// listener callback intermittently time out on Cyclone 0.10 (docs/ARCHITECTURE.md). Hand data to
+// another thread instead (latest(), a queue), and write from there.
 //
 // Not movable: the listener refers to this object. Destruction stops the listener first and waits
 // for a callback in progress.

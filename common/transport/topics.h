@@ -15,7 +15,7 @@
 // rather than stall the server. Keyframes and status are state: transient-local with keep-last 1
 // gives a late joiner the latest one per instance.
 //
-// (*) A seat is driven by one client at a time (issue #7): ToolCommand has EXCLUSIVE ownership —
+// (*) A seat is driven by one client at a time: ToolCommand has EXCLUSIVE ownership —
 // per seat, readers take only the samples of the live writer with the highest ownership strength
 // (an instructor's client writes with a higher strength than the trainee's and so takes the seat
 // over; when it stops, the seat falls back to the trainee). Its liveliness is MANUAL_BY_TOPIC
@@ -49,7 +49,8 @@ struct TopicQos {
 };
 
 // The ToolCommand liveliness lease (see (*) above): a client writes at 1 kHz, so 250 ms is 250
-// missed commands — no false alarm from scheduling jitter — and well inside issue #7's 500 ms.
+// missed commands — no false alarm from scheduling jitter — and a seat whose client vanished is
+// handed back or withdrawn within half a second.
 inline constexpr int32_t kCommandLeaseMs = 250;
 
 struct KindInfo {
