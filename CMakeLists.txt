@@ -16,10 +16,9 @@ option(HVSS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HVSS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(HVSS_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 # The tissue step is 3x3 algebra per element; FMA and AVX2 (-march=native) make it cheaper
-# (~12 % on the FEM step alone, docs/PERFORMANCE_TISSUE.md, session 6) and give the packed FEM
-# rows four lanes per instruction instead of SSE2's two (server/tissue/corotational_rows.h, session
-# 7). Off for binaries that must run on another machine than the one that builds them
-# (deploy/container).
+# (~12 % on the FEM step alone, docs/PERFORMANCE.md) and give the packed FEM rows four lanes per
+# instruction instead of SSE2's two (server/tissue/corotational_rows.h). Off for binaries that
+# must run on another machine than the one that builds them (deploy/container).
 option(HVSS_NATIVE_ARCH "Compile for the building machine's CPU (-march=native)" ON)
 option(HVSS_FUZZ "Build the libFuzzer targets of tests/fuzz and only what they need (clang; preset fuzz)" OFF)
 

@@ -1,4 +1,4 @@
-# Protobuf schemas of the versioned package hvss.v1 (scene files now; wire messages with #4).
+# Protobuf schemas of the versioned package hvss.v1: scene files, wire messages, trace records.
 add_library(hvss_proto hvss/v1/scene.proto hvss/v1/wire.proto hvss/v1/trace.proto)
 target_link_libraries(hvss_proto PUBLIC protobuf::libprotobuf)
 target_include_directories(hvss_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
@@ -8,7 +8,7 @@ protobuf_generate(TARGET hvss_proto LANGUAGE cpp
 # Generated code is not ours to warn about.
 target_compile_options(hvss_proto PRIVATE -w)
 
-# The DDS envelope (issue #4): idlc_generate() makes an INTERFACE target carrying the generated C
+# The DDS envelope: idlc_generate() makes an INTERFACE target carrying the generated C
 # sources; wrapping it in a static library compiles them once, without our warnings, and keeps
 # Cyclone's include path marked SYSTEM for the few translation units that use it.
 idlc_generate(TARGET hvss_envelope_idl_gen FILES dds/hvss_envelope.idl)
