@@ -2,26 +2,6 @@
 // Feedback watchdog: when the newest server feedback is older than a bound (default 3
 // server periods) the client's force is faded smoothly to zero; when feedback comes back (or
 // arrives for the first time) the force ramps up again over the same time.
-//
-// Why a fade and not a cut or a hold:
-//  * holding the last force (or the last local model's force at a moving position) while the
-//    server is gone renders a world that may have changed -- the user pushes through tissue that
-//    was cut, or is pushed by tissue that moved away;
-//  * extrapolating the force over time is worse: it invents energy (a passive port would need to
-//    know the future) -- so the watchdog NEVER extrapolates: it only multiplies the force the
-//    client already computes by a scale in [0, 1];
-//  * cutting at once is a force step, felt as a knock and, on a stiff contact, a release the hand
-//    overshoots; 50-100 ms is slower than the hand's reflex loop but faster than a deliberate
-//    move, so the user feels the contact "soften away" rather than a knock or a ghost wall.
-//
-// The fade is a smoothstep of a progress p in [0, 1] that moves at 1/fade_s towards 1 (fresh
-// feedback) or 0 (stale): scale = p^2 (3 - 2p). It is C1: its slope is zero at both ends, so the
-// force rate does not jump when a fade starts or ends (max slope 1.5/fade_s mid-way). Because p is
-// a state that moves, not a timer that restarts, a reconnect in the middle of a fade turns the
-// ramp around from where it is: no jump either way. The ramp is a function of time, not of
-// ticks, so it does not depend on how often update() is called.
-//
-// Pure, no allocation, deterministic; time (integer ns on the servo clock) is passed in.
 
 #include <cstdint>
 
@@ -43,6 +23,25 @@ enum class WatchdogState {
 
 const char* to_string(WatchdogState state) noexcept;
 
+// Why a fade and not a cut or a hold:
+//  * holding the last force (or the last local model's force at a moving position) while the
+//    server is gone renders a world that may have changed -- the user pushes through tissue that
+//    was cut, or is pushed by tissue that moved away;
+//  * extrapolating the force over time is worse: it invents energy (a passive port would need to
+//    know the future) -- so the watchdog NEVER extrapolates: it only multiplies the force the
+//    client already computes by a scale in [0, 1];
+//  * cutting at once is a force step, felt as a knock and, on a stiff contact, a release the hand
+//    overshoots; 50-100 ms is slower than the hand's reflex loop but faster than a deliberate
+//    move, so the user feels the contact "soften away" rather than a knock or a ghost wall.
+//
+// The fade is a smoothstep of a progress p in [0, 1] that moves at 1/fade_s towards 1 (fresh
+// feedback) or 0 (stale): scale = p^2 (3 - 2p). It is C1: its slope is zero at both ends, so the
+// force rate does not jump when a fade starts or ends (max slope 1.5/fade_s mid-way). Because p is
+// a state that moves, not a timer that restarts, a reconnect in the middle of a fade turns the
+// ramp around from where it is: no jump either way. The ramp is a function of time, not of
+// ticks, so it does not depend on how often update() is called.
+//
+// Pure, no allocation, deterministic; time (integer ns on the servo clock) is passed in.
 class FeedbackWatchdog {
  public:
   // Throws std::invalid_argument for non-finite or non-positive values, or fade_s outside

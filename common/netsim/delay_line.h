@@ -1,8 +1,8 @@
 #pragma once
-// A deterministic delay line for messages on a virtual clock (netem is compiled out of
-// these kernels, so latency is injected in the application). Messages go in with push(now, bytes)
-// and come out with pop_ready(now) once their delivery time has come. Everything is decided at
-// push time from the configuration and the seed, so a run replays exactly:
+// A deterministic delay line for messages on a virtual clock (netem is compiled out of these
+// kernels, so latency is injected in the application). Messages go in with push(now, bytes) and
+// come out with pop_ready(now) once their delivery time has come. Everything is decided at push
+// time from the configuration and the seed, so a run replays exactly:
 //
 //   delivery = send + delay + J          (J: jitter, drawn per message; the sum is kept >= 0)
 //   lost?    = loss model                (Bernoulli, or Gilbert–Elliott for bursts)
@@ -10,18 +10,7 @@
 //              sent before it (a queue on a link); allow_reorder: each message keeps its own
 //              delivery time, so jitter larger than the send interval reorders (UDP over paths).
 //   trace    : delay and loss come from a recorded per-message trace instead (delay_trace.h).
-//
-// Jitter distributions, all given by the standard deviation sigma of J:
-//   uniform   J ~ U[-a, a], a = sqrt(3) sigma        (mean 0; a <= delay is required)
-//   normal    J ~ N(0, sigma^2)                      (mean 0; delivery clamped to >= send, counted)
-//   lognormal J ~ LogNormal with mean m and std sigma: s^2 = ln(1 + sigma^2/m^2), mu = ln m - s^2/2
-//             (J > 0 always; the heavy tail of a loaded network, m = jitter.mean_s)
-// Gilbert–Elliott (Gilbert 1960; Elliott 1963): a two-state Markov chain stepped once per message.
-// The message is lost with probability loss_in_good / loss_in_bad in the state it finds, then the
-// state moves good->bad with p_good_to_bad (p) and bad->good with p_bad_to_good (r). Stationary
-// P(bad) = p / (p + r); the bad state lasts a geometric number of messages with mean 1 / r. With
-// loss_in_good = 0 and loss_in_bad = 1 (Gilbert's model) the loss rate is p / (p + r) and loss
-// bursts have mean length 1 / r.
+// The jitter and loss models are stated above JitterConfig.
 //
 // Bounded memory: `capacity` messages of at most `max_message_bytes` each, all allocated in the
 // constructor. push() and pop_ready() are noexcept and never allocate; a full line or an
@@ -46,6 +35,17 @@ enum class Jitter { none, uniform, normal, lognormal };
 enum class Loss { none, bernoulli, gilbert_elliott };
 enum class Order { fifo, allow_reorder };
 
+// Jitter distributions, all given by the standard deviation sigma of J:
+//   uniform   J ~ U[-a, a], a = sqrt(3) sigma        (mean 0; a <= delay is required)
+//   normal    J ~ N(0, sigma^2)                      (mean 0; delivery clamped to >= send, counted)
+//   lognormal J ~ LogNormal with mean m and std sigma: s^2 = ln(1 + sigma^2/m^2), mu = ln m - s^2/2
+//             (J > 0 always; the heavy tail of a loaded network, m = jitter.mean_s)
+// Gilbert–Elliott (Gilbert 1960; Elliott 1963): a two-state Markov chain stepped once per message.
+// The message is lost with probability loss_in_good / loss_in_bad in the state it finds, then the
+// state moves good->bad with p_good_to_bad (p) and bad->good with p_bad_to_good (r). Stationary
+// P(bad) = p / (p + r); the bad state lasts a geometric number of messages with mean 1 / r. With
+// loss_in_good = 0 and loss_in_bad = 1 (Gilbert's model) the loss rate is p / (p + r) and loss
+// bursts have mean length 1 / r.
 struct JitterConfig {
   Jitter distribution = Jitter::none;
   double stddev_s = 0;  // sigma of J, s

@@ -397,7 +397,8 @@ Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
   for (std::size_t e = 0; e < corotational_.size(); ++e) {
     const CorotationalRow r = corotational_.row(e);
     // Inside one aggregate with every node free: all six rows are skipped by add(); skip the
-    // element before building them (most elements; this was 6 % of an FEM kidney step).
+    // element before building them (most elements; building them costs 6 % of an FEM kidney
+    // step).
     const int k = agg[r.nodes[0]];
     if (k >= 0 && agg[r.nodes[1]] == k && agg[r.nodes[2]] == k && agg[r.nodes[3]] == k) continue;
     corotational_rank_one_rows(

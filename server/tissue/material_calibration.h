@@ -1,7 +1,17 @@
 #pragma once
 // From continuum parameters (E, nu) to the stiffness of the normalised constraints of Teschner et
 // al. 2004 ("A versatile and robust model for geometrically complex deformable solids").
-//
+// Matches the energy of a small uniform strain (derivation above lame_parameters()).
+
+#include "server/tissue/material.h"
+
+namespace hvss::tissue {
+
+struct LameParameters {
+  double mu;      // shear modulus [Pa]
+  double lambda;  // first Lame parameter [Pa]
+};
+
 // Every constraint C is dimensionless (normalised by its rest value) and its energy is
 // E_c = 1/2 k C^2 (Teschner 2004, Eq. 2), so every k below is an energy [J] = [Pa m^3]:
 // a modulus times a volume. The calibration matches the energy of a small uniform strain eps
@@ -26,16 +36,6 @@
 // tissue_test checks it on a uniformly stretched block (within [0.5, 2] x E);
 // effective_modulus_test.cc measures it per mesh: ~1 % in E on gmsh's unstructured meshes, 35 %
 // high on a structured one (docs/PERFORMANCE.md).
-
-#include "server/tissue/material.h"
-
-namespace hvss::tissue {
-
-struct LameParameters {
-  double mu;      // shear modulus [Pa]
-  double lambda;  // first Lame parameter [Pa]
-};
-
 LameParameters lame_parameters(const Material& m);
 
 // k [J] of the distance constraint of an edge whose incident tetrahedra have total volume

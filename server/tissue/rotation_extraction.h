@@ -17,8 +17,8 @@ struct RotationExtraction {
   // relative force error ~d, against the implicit solve's 1e-2 CG tolerance. The error does not
   // accumulate: each step starts from the last rotation and every computed update is applied,
   // so a body at rest converges to the exact rotation. 1e-4 costs one Newton update per element
-  // and step in the moving kidney (an update of a leaves ~a^2); it was 20 % of an FEM kidney step
-  // at 1e-10. Tests that compare with an SVD ask for 1e-12.
+  // and step in the moving kidney (an update of a leaves ~a^2); at 1e-10 the extraction costs 20 %
+  // of an FEM kidney step. Tests that compare with an SVD ask for 1e-12.
   double tolerance = 1e-4;
   int max_iterations = 60;
 };
