@@ -1,5 +1,5 @@
 #pragma once
-// `hvss-bench hertz` (issue #6): a rigid sphere tool pressed quasi-statically into an elastic
+// `hvss-bench hertz`: a rigid sphere tool pressed quasi-statically into an elastic
 // block (scenes/hertz_block.pbtxt), force against depth for each tissue model, held against
 // Hertz's F = 4/3 E/(1 - nu^2) sqrt(R) d^(3/2) (Johnson, "Contact Mechanics", 1985, Ch. 4).
 //

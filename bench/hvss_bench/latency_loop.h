@@ -1,5 +1,6 @@
 #pragma once
-// One closed-loop run of issue #5's latency experiment, in-process on a virtual clock, no DDS:
+// One closed-loop run of the latency experiment (docs/LATENCY.md), in-process on a virtual clock,
+// no DDS:
 //
 //   simulated PHANToM + hand on the press_tumour path
 //     -> servo tick at 1 kHz (client/servo/servo_loop.h, the client's own code)

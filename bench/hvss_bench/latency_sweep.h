@@ -1,5 +1,5 @@
 #pragma once
-// `hvss-bench latency` (issue #5): the closed loop of latency_loop.h over a sweep of one-way
+// `hvss-bench latency`: the closed loop of latency_loop.h over a sweep of one-way
 // delay x jitter x loss for the three client strategies, with each run's force RMS error taken
 // against the 0-ms run (no jitter, no loss) of the same strategy.
 

@@ -1,12 +1,12 @@
 // hvss-bench: the project's experiments, one subcommand each.
 //   table3   the paper's Table III (force variance per method, map, smooth; penetration)
-//   latency  issue #5: the closed loop under one-way delay x jitter x loss, three client strategies
-//   hertz    issue #6: sphere pressed into a block, force-depth per tissue model against Hertz
-//   stability issue #6: where each method fails (stiffness x time step x tool speed), Table I
-//   reference issue #6: the kidney scene's converged reference (finest mesh, smallest dt)
-//   pareto   issue #6: speed against accuracy over methods x tier x mesh x backtracking x rate
-//   scaling  issue #6: step time against mesh size, tissue and collision apart
-//   sleep    issue #6: region sleeping's step time against the disturbed region, and its force
+//   latency  the closed loop under one-way delay x jitter x loss, three client strategies
+//   hertz    sphere pressed into a block, force-depth per tissue model against Hertz
+//   stability where each method fails (stiffness x time step x tool speed), Table I
+//   reference the kidney scene's converged reference (finest mesh, smallest dt)
+//   pareto   speed against accuracy over methods x tier x mesh x backtracking x rate
+//   scaling  step time against mesh size, tissue and collision apart
+//   sleep    region sleeping's step time against the disturbed region, and its force
 //            error
 
 #include "bench/hvss_bench/hertz.h"

@@ -1,5 +1,5 @@
 #pragma once
-// `hvss-bench pareto` (issue #6): speed against accuracy. Every combination of deformation x force
+// `hvss-bench pareto`: speed against accuracy. Every combination of deformation x force
 // method x tissue model x mesh resolution x backtracking steps x server rate on the kidney scene's
 // press_tumour path, each run measured for cost and for accuracy:
 //   cost      server step wall time (median, p99) and thread CPU time (median, p99, and CPU

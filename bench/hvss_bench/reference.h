@@ -1,5 +1,5 @@
 #pragma once
-// The converged reference of the kidney scene (issue #6): the press_tumour path on the finest
+// The converged reference of the kidney scene: the press_tumour path on the finest
 // resampled mesh with the smallest time step, against which the coarser configurations' tool force
 // and penetration are measured (hvss-bench pareto).
 //
@@ -8,7 +8,7 @@
 // penalty deformation + penalty force at 4 x the scene's per-point stiffness: the configuration
 // `hvss-bench hertz` validates against Hertz (there the contact is effectively hard), and the
 // smoothest force of Table III. Contact surface + deformable-model force (no penetration by
-// construction) was tried first and does not converge: its force is dominated by the hold's
+// construction) does not converge: its force is dominated by the hold's
 // engage/release jumps, which change with every mesh and step (docs/RESULTS.md). Levels of a
 // study run at server rate = 1 / dt, one tissue step per server step, so the tool's path is
 // sampled as finely as the tissue is stepped.

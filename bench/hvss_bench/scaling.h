@@ -1,5 +1,5 @@
 #pragma once
-// `hvss-bench scaling` (issue #6): server step time against mesh size, split into the tissue's
+// `hvss-bench scaling`: server step time against mesh size, split into the tissue's
 // time and the collision's, from ~500 to ~50 000 tetrahedra: the kidney resampled
 // (scenes/meshes/kidney_<size>.msh) and a shape no one here made (SOFA's raptor,
 // ../shared/meshes/sofa/raptorTetra_19409.vtu).
@@ -10,7 +10,7 @@
 // press_tumour motion aimed at the object's highest surface node (approach, press 5 mm, stroke
 // 6 mm), stopped at the end of the stroke. Times are medians over the steps in contact
 // (StageTimes of loop::Simulation): what the scaling is about is the contact, since a body at
-// rest sleeps. Expectation (issue #6): the tissue's time near-linear in points (one CG
+// rest sleeps. Expectation: the tissue's time near-linear in points (one CG
 // iteration is linear; the iteration count grows slowly with the two-level preconditioner),
 // the collision's sub-linear (the BVH refit is linear in *surface* triangles, ~N^(2/3), the
 // sphere queries logarithmic).

@@ -1,8 +1,8 @@
 #pragma once
-// A scene changed along the axes of the issue-#6 experiments (pareto, reference, scaling): mesh
-// resolution, tissue tier, methods, server rate and tissue step, backtracking steps. The result
-// goes through the scene loader's validation again, so a variant is exactly as valid as a scene
-// file with those values.
+// A scene changed along the axes of the speed/accuracy experiments (pareto, reference, scaling):
+// mesh resolution, tissue tier, methods, server rate and tissue step, backtracking steps. The
+// result goes through the scene loader's validation again, so a variant is exactly as valid as a
+// scene file with those values.
 
 #include "hvss/v1/scene.pb.h"
 

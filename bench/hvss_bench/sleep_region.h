@@ -1,5 +1,5 @@
 #pragma once
-// `hvss-bench sleep` (issue #6, "model no more than the scene needs"): what region sleeping
+// `hvss-bench sleep` ("model no more than the scene needs"): what region sleeping
 // (server/tissue/active_region.h) saves and what it costs in force.
 //
 // Two scenes, each run with sleeping off and with each threshold setting:
@@ -9,7 +9,7 @@
 // - the kidney scene on its press_tumour path (the paper's methods): the scene's real-time factor
 //   and the tool force.
 // The force error is the tool force with sleeping minus without, step by step. It is held against
-// the Eq. 2 smoothing level of issue #3 (docs/RESULTS.md, Table III, "insert spring + map +
+// the Eq. 2 smoothing level (docs/RESULTS.md, Table III, "insert spring + map +
 // smooth": Eq. 2, common/haptics/force_variance.h, of the device force after map + smooth) like
 // for like: the error the device receives, i.e. the difference of the two runs' forces after the
 // same 1 kHz replay with map + smooth (haptic_replay.h), against that level measured on the

@@ -1,5 +1,5 @@
 #pragma once
-// hvss-bench stability (issue #6): where each collision response method fails, measured instead of
+// hvss-bench stability: where each collision response method fails, measured instead of
 // asserted (the paper's Table I: "stability bad / moderate / good").
 //
 // One run = the kidney scene on the press_tumour path with one method pair, one integrator and

@@ -1,4 +1,4 @@
-// hvss-mesh-bandwidth: what one observer receives for the mesh stream (issue #4, performance):
+// hvss-mesh-bandwidth: what one observer receives for the mesh stream (docs/PERFORMANCE.md):
 // MeshDeltas at --rate Hz of simulated time (with a keyframe every --keyframe-interval s) versus
 // sending the full mesh (a MeshKeyframe of every object) at the same rate.
 //

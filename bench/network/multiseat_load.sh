@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Load of a training session (issue #7): one hvss-server with 4 seats, 4 clients pressing four
+# Load of a training session: one hvss-server with 4 seats, 4 clients pressing four
 # places of the kidney at once (simulated PHANToM + hand, press_tumour path shifted per seat, run
 # in a loop with --repeat if the client has it), and 8 observers (hvss-observe) following the
 # session, all on one machine over loopback DDS.

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Round trip of the hvss loop beside Cyclone's own ddsperf, in the same run, on the same machine
-# and the same DDS config (issue #4, performance):
+# and the same DDS config (docs/PERFORMANCE.md):
 #   1. ddsperf ping-pong (listener mode, the receive path common/transport uses) for DDSPERF_S s;
 #   2. hvss-server + hvss-client --device sim on the kidney scene (press_tumour path) for CLIENT_S s;
 #   3. prints both medians / p99 and the issue's floor:
 #        client round-trip median <= 2 x ddsperf round-trip median + one server period.
 #
-# DDS safety (DESIGN.md): every DDS program here runs with CYCLONEDDS_URI set to the project's
-# loopback-only config (deploy/cyclonedds/loopback.xml). Cyclone's built-in default would use eth0.
+# DDS safety (docs/ARCHITECTURE.md): every DDS program here runs with CYCLONEDDS_URI set to the
+# project's loopback-only config (deploy/cyclonedds/loopback.xml). Cyclone's built-in default would
+# use eth0.
 # ddsperf prints HALF the round trip (its "latency"); the figures below are doubled to round trips.
 #
 # Usage: bench/network/rtt_vs_ddsperf.sh [BUILD_DIR]      (default build-net)

@@ -1,4 +1,4 @@
-// The figure that matters for issue #2: CPU time of the whole server step (detect + backtrack +
+// The figure that matters for real time: CPU time of the whole server step (detect + backtrack +
 // deformation + tissue + refit + force) on the paper's kidney scene, per simulated millisecond.
 //
 //   build/bin/server_step_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

@@ -1,4 +1,4 @@
-# bench/tissue: tissue model benchmarks (results in docs/PERFORMANCE_TISSUE.md).
+# bench/tissue: tissue model benchmarks (results in docs/PERFORMANCE.md).
 # tissue_bench.cc: the kidney-sized box stand-in; real_kidney_bench.cc: the real scene
 # (scenes/kidney_tumor.pbtxt), built through hvss_scene exactly as the server builds it.
 add_executable(tissue_bench tissue_bench.cc real_kidney_bench.cc)

@@ -1,5 +1,5 @@
 // Tissue benchmarks on the real kidney scene (bench/tissue/real_scene.h,
-// docs/PERFORMANCE_TISSUE.md): the implicit Euler step at the server's dt = 2 ms at rest, under a
+// docs/PERFORMANCE.md): the implicit Euler step at the server's dt = 2 ms at rest, under a
 // held load and under a varying load, with per-step CPU-time median / p99 and CG iterations; the
 // pieces of a step; accuracy against a tight-tolerance solve; the explicit (Verlet) limit.
 

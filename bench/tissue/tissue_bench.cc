@@ -1,4 +1,4 @@
-// Tissue model benchmarks (docs/PERFORMANCE_TISSUE.md): step costs, CPU per simulated ms at each
+// Tissue model benchmarks (docs/PERFORMANCE.md): step costs, CPU per simulated ms at each
 // integrator's usable step, and the explicit stability limit measured vs estimated, on the
 // kidney-sized scene of kidney_scene.h.
 

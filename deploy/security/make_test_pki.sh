@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Test PKI for DDS Security (issue #7): a test identity CA and permissions CA, identity
+# Test PKI for DDS Security: a test identity CA and permissions CA, identity
 # certificates, and the governance and permissions documents signed (S/MIME, openssl smime) by the
 # permissions CA, laid out as one folder per participant for `--security DIR`
 # (common/transport/security_config.h, docs/SECURITY.md).

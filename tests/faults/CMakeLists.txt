@@ -1,5 +1,5 @@
-# tests/faults (label faults, issue #8): real hvss-server / hvss-client processes on real DDS,
-# each test on a domain id and session of its own, loopback only; faults injected from outside:
+# tests/faults (label faults, docs/RELIABILITY.md): real hvss-server / hvss-client processes on real
+# DDS, each test on a domain id and session of its own, loopback only; faults injected from outside:
 # kill -9, Cyclone's transmit-loss injection, a killed trace writer.
 hvss_add_test(NAME server_kill_test SOURCES server_kill_test.cc
   LIBS hvss_trace nlohmann_json::nlohmann_json TIMEOUT 300 LABELS faults)

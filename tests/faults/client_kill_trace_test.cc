@@ -1,6 +1,7 @@
-// kill -9 the client while it writes its servo trace (issue #8, durable traces): the file reads
-// back up to its last flush -- every row complete and in order, a torn last record named with its
-// offset -- and is still usable: hvss-trace checks and exports it, the replay device plays it.
+// kill -9 the client while it writes its servo trace (durable traces, docs/RELIABILITY.md): the
+// file reads back up to its last flush -- every row complete and in order, a torn last record named
+// with its offset -- and is still usable: hvss-trace checks and exports it, the replay device plays
+// it.
 #include "tests/faults/fault_fixture.h"
 #include "tests/faults/trace_watch.h"
 

@@ -1,11 +1,10 @@
-// Lossy, delayed and reordered traffic (issue #8, Faults). Lossy: the server's DDS drops a
-// fraction of every packet it sends --
-// Cyclone's own loss injection, Internal/Test/XmitLossiness, in a config made from
-// deploy/cyclonedds/loopback.xml (loopback only) -- while the client presses the tumour and
-// rebuilds the server's meshes from keyframes and deltas. Best-effort Feedback is simply lost;
-// the reliable mesh deltas and keyframes are repaired by DDS's retransmissions. Nothing may crash
-// or go NaN, the device force stays within its limit, and the client's meshes end at the server's
-// final mesh within the codec's bound.
+// Lossy, delayed and reordered traffic (docs/RELIABILITY.md, Faults). Lossy: the server's DDS drops
+// a fraction of every packet it sends -- Cyclone's own loss injection, Internal/Test/XmitLossiness,
+// in a config made from deploy/cyclonedds/loopback.xml (loopback only) -- while the client presses
+// the tumour and rebuilds the server's meshes from keyframes and deltas. Best-effort Feedback is
+// simply lost; the reliable mesh deltas and keyframes are repaired by DDS's retransmissions.
+// Nothing may crash or go NaN, the device force stays within its limit, and the client's meshes end
+// at the server's final mesh within the codec's bound.
 #include "tests/faults/fault_fixture.h"
 #include "tests/support/mesh_compare.h"
 

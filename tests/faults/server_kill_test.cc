@@ -1,6 +1,6 @@
 // kill -9 the hvss-server while the simulated tool presses the tissue, then start a new server on
-// the same domain and session (issue #8, Faults). From the client's own servo trace (durable
-// records, read while it runs):
+// the same domain and session (docs/RELIABILITY.md, Faults). From the client's own servo trace
+// (durable records, read while it runs):
 //  * the device force never exceeds the PHANToM Desktop's 7.9 N, is never NaN, and never changes
 //    by more than the safety rate limit (1 N/ms, force_safety.h) from one tick to the next;
 //  * once the newest feedback is 100 ms old the device force is exactly zero (the watchdog fades
@@ -29,7 +29,7 @@ using hvss::testing::TraceWatch;
 constexpr double kMaxForce = 7.9;     // N, phantom_desktop_limits()
 constexpr double kMaxStep = 1.0;      // N per 1 ms tick: ForceSafety's default 1 N/ms
 constexpr double kPressing = 0.1;     // N: the tool is pressing the tissue
-constexpr double kFadeBoundMs = 100;  // issue #8: zero within 100 ms of the last feedback
+constexpr double kFadeBoundMs = 100;  // zero within 100 ms of the last feedback
 
 class ServerKill : public FaultTest {};
 

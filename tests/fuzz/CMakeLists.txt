@@ -1,4 +1,4 @@
-# tests/fuzz: libFuzzer targets (issue #8) for the mesh loaders, the TetGen pair, the scene parser
+# tests/fuzz: libFuzzer targets for the mesh loaders, the TetGen pair, the scene parser
 # and wire message decoding, plus their replay tests.
 #
 #   HVSS_FUZZ=ON (preset fuzz, clang): one libFuzzer binary per target, each a CTest test labelled

@@ -1,4 +1,4 @@
-# Across hosts (issue #7): server and clients in network namespaces of their own, joined by veth
+# Across hosts: server and clients in network namespaces of their own, joined by veth
 # pairs on a bridge, with the LAN config deploy/cyclonedds/lan.xml (label hosts; needs root).
 hvss_add_test(NAME hosts_test
   SOURCES hosts_test.cc

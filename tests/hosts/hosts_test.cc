@@ -1,4 +1,4 @@
-// The system across "hosts" (issue #7): hvss-server runs on host srv, a seat-0 hvss-client on
+// The system across "hosts": hvss-server runs on host srv, a seat-0 hvss-client on
 // host a, a seat-1 hvss-client and an hvss-observe on host b, each host a network namespace. The
 // namespaces (and a fourth one holding the bridge that joins them) are created and deleted by this
 // test; each host namespace has only lo and one veth ("lan0") on the private subnet 10.213.0.0/24,

@@ -4,11 +4,11 @@ add_dependencies(server_cli_test hvss-server)
 hvss_add_test(NAME network_loop_test SOURCES network_loop_test.cc
   LIBS nlohmann_json::nlohmann_json TIMEOUT 60 LABELS integration)
 add_dependencies(network_loop_test hvss-server hvss-client)
-# Issue #5: hvss-relay between two domains, and hvss-client's own --net-* flags.
+# Latency injection: hvss-relay between two domains, and hvss-client's own --net-* flags.
 hvss_add_test(NAME latency_relay_test SOURCES latency_relay_test.cc
   LIBS nlohmann_json::nlohmann_json TIMEOUT 120 LABELS integration)
 add_dependencies(latency_relay_test hvss-server hvss-client hvss-relay)
-# Issue #8: the session the asan and tsan stages run (CMakePresets.json asan-session, tsan-session).
+# The session the asan and tsan stages run (CMakePresets.json asan-session, tsan-session).
 hvss_add_test(NAME sanitized_session_test
   SOURCES sanitized_session_test.cc ${PROJECT_SOURCE_DIR}/bench/hvss_bench/scene_variant.cc
   LIBS hvss_loop nlohmann_json::nlohmann_json TIMEOUT 300 LABELS integration)

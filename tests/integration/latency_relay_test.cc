@@ -1,4 +1,4 @@
-// Issue #5, latency injection with real processes on real DDS (loopback, embedded config):
+// Latency injection with real processes on real DDS (loopback, embedded config):
 //  - hvss-relay between a server on domain A and a client on domain B with a fixed delay: the
 //    client's measured round trip grows by about twice the delay and the session still works
 //    (the server's force reaches the client's device, the command seq comes back);

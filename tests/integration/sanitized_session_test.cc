@@ -1,4 +1,4 @@
-// One networked session that a sanitizer stage can judge (issue #8, docs/RELIABILITY.md,
+// One networked session that a sanitizer stage can judge (docs/RELIABILITY.md,
 // Sanitizers): the real hvss-server and hvss-client, with every thread of both (DDS listeners,
 // simulation, network, servo, trace writer, signal handling), run on the quarter-resolution kidney
 // (scenes/README.md, "Resampled kidneys"), so a build that steps 15-30x slower under ASan or TSan

@@ -1,4 +1,4 @@
-# Multi-seat sessions (issue #7) with the real binaries on real DDS: seats, liveliness, takeover,
+# Multi-seat sessions with the real binaries on real DDS: seats, liveliness, takeover,
 # session isolation (seats_test.cc), observers and late joiners (observer_test.cc).
 hvss_add_test(NAME multiseat_test SOURCES seats_test.cc
   LIBS nlohmann_json::nlohmann_json TIMEOUT 90 LABELS multiseat)

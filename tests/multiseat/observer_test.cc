@@ -1,4 +1,4 @@
-// hvss-observe joins a running session late (issue #7) and ends with the server's final mesh:
+// hvss-observe joins a running session late and ends with the server's final mesh:
 // the real hvss-server and hvss-client (seat 0, pressing the tumour) run on a DDS domain and
 // session of their own; the observer starts once the server has been stepping for a while, so it
 // starts from the transient-local keyframe and the live deltas, and resynchronises on the next

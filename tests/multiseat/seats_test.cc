@@ -1,4 +1,4 @@
-// Multi-seat sessions with the real binaries on real DDS (issue #7): several seats press at once,
+// Multi-seat sessions with the real binaries on real DDS: several seats press at once,
 // a vanished client's tool is withdrawn within the command lease and the seat can be rejoined,
 // an instructor takes a seat over and hands it back, and two sessions on one domain do not see
 // each other. Each test process has its own domain id and session names (CTest runs them in

@@ -1,4 +1,4 @@
-# DDS Security (issue #7): Cyclone's shipped plugins with the test PKI of
+# DDS Security: Cyclone's shipped plugins with the test PKI of
 # deploy/security/make_test_pki.sh, made into a temporary folder at test time; real processes on
 # a DDS domain and session of their own (label security).
 hvss_add_test(NAME security_test

@@ -1,5 +1,5 @@
 // DDS Security with Cyclone 0.10's plugins (authentication, access control, encryption) on real
-// hvss-server / hvss-client / hvss-observe processes (issue #7). The PKI comes from
+// hvss-server / hvss-client / hvss-observe processes. The PKI comes from
 // deploy/security/make_test_pki.sh, run at test time into a temporary folder: identities server,
 // alice and observer may use session A; mallory only session B. A second, unrelated run of the
 // script makes a rogue PKI whose "alice" (here: eve) is self-consistent but unknown to session A's

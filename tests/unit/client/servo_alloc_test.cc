@@ -1,6 +1,6 @@
-// The servo tick must not allocate (DESIGN.md). This executable links tests/support/counting_new.cc
-// (a counting global operator new) and runs ticks through both force paths, model fades, a fault
-// and the trace ring.
+// The servo tick must not allocate (docs/ARCHITECTURE.md). This executable links
+// tests/support/counting_new.cc (a counting global operator new) and runs ticks through both force
+// paths, model fades, a fault and the trace ring.
 #include "client/device/simulated_phantom.h"
 #include "client/servo/servo_loop.h"
 

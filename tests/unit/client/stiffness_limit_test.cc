@@ -1,5 +1,5 @@
 // client/render/stiffness_limit.h: the rendered stiffness (map slope x model stiffness) is kept
-// within the device's rated stiffness; and the servo loop's map gain never jumps (issue #5).
+// within the device's rated stiffness; and the servo loop's map gain never jumps.
 #include "client/render/stiffness_limit.h"
 #include "client/device/simulated_phantom.h"
 #include "client/servo/servo_loop.h"

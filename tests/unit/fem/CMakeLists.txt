@@ -1,4 +1,4 @@
-# tests/unit/fem: the corotational FEM tier against Hertz (issue #6). The experiment is the
+# tests/unit/fem: the corotational FEM tier against Hertz. The experiment is the
 # bench's own (bench/hvss_bench/hertz.cc), compiled in here so the test does not depend on
 # HVSS_BUILD_BENCH.
 hvss_add_test(NAME hertz_floor_test

@@ -1,4 +1,4 @@
-// The FEM tier's Hertz floor (issue #6) on a cheaper version of `hvss-bench hertz`: the same
+// The FEM tier's Hertz floor on a cheaper version of `hvss-bench hertz`: the same
 // scene (scenes/hertz_block.pbtxt) run as the server runs it, on the coarser test mesh
 // (scenes/meshes/hertz_block_test.msh, 21 269 tetrahedra instead of 32 892) and three depths in
 // the upper half of the range (d/R 0.05-0.1, where that mesh resolves the contact). Floor:

@@ -77,7 +77,7 @@ TEST(ForceVariance, SmoothedStepIsStepAmountTimesLower) {
 }
 
 TEST(ForceVariance, MapAloneAndMapPlusSmoothSeparately) {
-  // PAPER.md: Table III's "after smoothing" mixes the map's scale-down with the smoothing. A
+  // docs/PAPER.md: Table III's "after smoothing" mixes the map's scale-down with the smoothing. A
   // noisy 500 Hz response of hundreds of N (held between arrivals), sampled at 1 kHz:
   // raw -> map (T = 2 N) -> smooth. Each step lowers Eq. 2 on its own.
   std::mt19937 rng(2);

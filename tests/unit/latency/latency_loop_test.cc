@@ -1,7 +1,7 @@
-// Pins the verdicts of issue #5's latency experiment at a few points of the sweep: the in-process
-// closed loop of bench/hvss_bench/latency_loop.h (simulated PHANToM + hand, the client's servo
-// tick, delay lines both ways, the real kidney Simulation) on a virtual clock. Deterministic: the
-// same case gives the same numbers on every machine, so the thresholds below are not timing
+// Pins the verdicts of the latency experiment (docs/LATENCY.md) at a few points of the sweep: the
+// in-process closed loop of bench/hvss_bench/latency_loop.h (simulated PHANToM + hand, the client's
+// servo tick, delay lines both ways, the real kidney Simulation) on a virtual clock. Deterministic:
+// the same case gives the same numbers on every machine, so the thresholds below are not timing
 // bands. A short stretch of press_tumour (touch, press, start of the stroke) keeps each run to
 // about a second of CPU.
 
@@ -71,9 +71,9 @@ TEST_F(LatencyLoopTest, GuardedLocalModelIsStableAt200msWithJitterAndLoss) {
 // between two force humps, are deterministic:
 //   CommonForceEstimator.PlainModeHopsBetweenTwoEqualHumps,
 //   ServoLoop.MapGainIsContinuousAndHoldsBetweenTwoForceHumps.
-// A plain-mode control on this whole path was dropped in session 8: its error is path-sensitive
-// (seed 1: 0.103, then 0.084 after a reordering of the linearisation's sums; seed 2: 0.115 in
-// Release, 0.100 under ASan), so it could not separate the two modes reliably.
+// No plain-mode control on this whole path: its error is path-sensitive (seeds, build types and
+// the order of the linearisation's sums move it by ~0.02), so it cannot separate the two modes
+// reliably; the hysteresis keeps its deterministic controls in the estimator and servo tests.
 TEST_F(LatencyLoopTest, GuardedLocalModelErrorAt50msWithJitterIsBelowTheFloor) {
   LatencyOptions o;  // the sweep's: whole path, seed 1, the client's default hysteresis
   const auto ref = run_latency_case(scene_, meshes_, {Strategy::local_model_guard, 0, 0, 0}, o);
@@ -97,11 +97,11 @@ TEST_F(LatencyLoopTest, NaiveHoldIsPassiveAt50msAndGeneratesEnergyAt100ms) {
   EXPECT_LT(bad.energy_j, -1e-4);
 }
 
-// The 0-ms regression of docs/LATENCY.md ("What was wrong"): on the 500 Hz penalty scene (tens of
-// mN of contact force, so the map's gain reaches ~10) the local model bounced on the tumour with
-// the issue-#4 client (map gain steps, the map's slope times the model's stiffness far above the
-// device's, the frozen-tissue tangent as the model's stiffness). The fixed client renders the
-// same touch with at most a press and a release; the old configuration, same loop, still swings.
+// A 0-ms touch on the 500 Hz penalty scene (tens of mN of contact force, so the map's gain
+// reaches ~10; docs/LATENCY.md). A client with a stepping map gain, the map's slope times the
+// model's stiffness far above the device's, and the frozen-tissue tangent as the model's stiffness
+// bounces on the tumour; the default client renders the same touch with at most a press and a
+// release, while that configuration, same loop, swings.
 TEST(LatencyRegression, ZeroDelayTouchOnThePenaltySceneDoesNotBounce) {
   const auto scene =
       scene::load_scene(std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor_500hz_penalty.pbtxt");
@@ -116,9 +116,9 @@ TEST(LatencyRegression, ZeroDelayTouchOnThePenaltySceneDoesNotBounce) {
   o.common_force_follow_s = 0;
   o.limit_rendered_stiffness = false;
   o.stiffness_source = "method";
-  // The old fade was 16 ticks restarting from the current blend; the blender's 32-tick box of
-  // clamped forces now damps part of this bounce by itself (5 swings), so the control takes a
-  // shorter box, 8 ticks, to keep showing what the judge sees in the old configuration.
+  // The blender's 32-tick box of clamped forces damps part of this bounce by itself (5 swings),
+  // so the negative control takes a shorter box, 8 ticks, to show what the judge sees in that
+  // configuration.
   o.model_fade_ticks = 8;
   const auto old = run_latency_case(scene, meshes, c, o);
   EXPECT_GE(old.force_swings, 8);  // the negative control: the judge sees the bouncing

@@ -1,4 +1,4 @@
-// Points inside and outside each method's stability envelope (issue #6; the envelopes are charted
+// Points inside and outside each method's stability envelope (the envelopes are charted
 // by `hvss-bench stability`, docs/RESULTS.md), and the running system's response when a step
 // leaves it (server/loop/stability_guard.h): finite, bounded force, the tissue retried with finer
 // sub-steps or restored.

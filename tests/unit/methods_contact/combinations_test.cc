@@ -1,4 +1,4 @@
-// Issue #3: every deformation x force combination (3 x 3) on the paper's scene and the built-in
+// Every deformation x force combination (3 x 3) on the paper's scene and the built-in
 // press_tumour path (approach, press 5 mm into the tumour top, stroke 6 mm sideways, withdraw):
 //   - no NaN, no blow-up: every step finite and the force within the PHANToM Desktop's range
 //     (7.9 N, the paper's device); no force once the tool is withdrawn;
@@ -13,7 +13,7 @@
 //     its support (the internal forces at the fixed hilum nodes; the internal forces of the
 //     tissue sum to zero, so at rest sum_free f_int = -sum_fixed f_int = the tool's push);
 //   - for the paper's pair (contact surface + insert spring), the normal force stays during the
-//     stroke (issue #3: it collapsed to 0 within 2 mm).
+//     stroke (it must not collapse to 0 as the tool slides).
 #include "server/deformation/contact_surface.h"
 #include "server/deformation/insert_spring_deformation.h"
 #include "server/loop/press_path.h"
@@ -122,8 +122,8 @@ TEST_P(Combination, PressTumourPath) {
   // penalty and insert-spring deformations push the tissue with forces, which the deformable
   // model (any) and the matching force method read back; the contact surface holds the touched
   // tissue with the implicit hold during the sub-steps (contact_surface.h), whose reaction the
-  // deformable model reads (issue #3: it read ~6.6 N against a 0.01 N support load before the
-  // hold). Not checked: the penalty force with the contact surface (it reads ~0: no penetration
+  // deformable model reads (without the hold it would read far more than the support load).
+  // Not checked: the penalty force with the contact surface (it reads ~0: no penetration
   // is left), the balance-anchored insert spring (a proxy; docs/RESULTS.md), and the mixed
   // force-based pairs, which measure a different law than they apply.
   const bool consistent =
@@ -136,7 +136,8 @@ TEST_P(Combination, PressTumourPath) {
   }
 
   // Contact surface + deformable model: the force stays in the range the other methods measure
-  // on this path (0.05-1 N), with no spike during the stroke (issue #3: 18.7 N, then 7.3 N).
+  // on this path (0.05-1 N), with no spike during the stroke (a flickering contact set spikes to
+  // several N).
   if (d == hvss::v1::DEFORMATION_CONTACT_SURFACE && f == hvss::v1::FORCE_DEFORMABLE_MODEL) {
     EXPECT_GE(r.force_at_press.norm(), 0.05);
     EXPECT_LE(r.max_force, 1.0);

@@ -1,4 +1,4 @@
-// ForceMethod::tool_stiffness (issue #4: the client's local contact model): each method's reported
+// ForceMethod::tool_stiffness (for the client's local contact model): each method's reported
 // S = -dF/dx against a central finite difference of its tool_force over a small tool
 // displacement, with the tissue state frozen (the model is not stepped), on the code-made block.
 #include "server/deformation/inserted_springs.h"

@@ -179,10 +179,10 @@ TEST(InsertedSprings, SlipsWhenDraggedAlongTheSurfaceKeepingItsNormalForce) {
   EXPECT_EQ(u.removed, 0);
   EXPECT_EQ(u.slipped, 0);
   EXPECT_NEAR(springs.tool_force(a_bit, w.positions).x(), -kStiffness * 0.5 * cap, 1e-12);
-  // Slid 1.2 mm, beyond the release distance: the spring stays (the former rule removed it) and
-  // slips. Its tissue end X (the plane does not move here) is now off the tool's axis: the force
-  // is the radial push k (R - |X - c|) out of the tool plus a tangential drag of at most k x the
-  // cap at the new depth (up to the re-projection onto the sphere).
+  // Slid 1.2 mm, beyond the release distance: the spring stays and slips (no removal). Its tissue
+  // end X (the plane does not move here) is now off the tool's axis: the force is the radial push k
+  // (R - |X - c|) out of the tool plus a tangential drag of at most k x the cap at the new depth
+  // (up to the re-projection onto the sphere).
   const Vector3d further = centre + Vector3d(0.0012, 0, 0);
   ContactFrame b{further, kRadius, std::nullopt, {contact_below(further)}, &w.surfaces};
   u = springs.update(b, w.positions);
@@ -236,7 +236,7 @@ TEST(InsertedSprings, BalanceAnchorStartsRadialAndSkipsRestPointsOutsideTheTool)
   auto rest = w.positions;
   for (auto& p : rest) p.x() -= 0.004;
   EXPECT_EQ(springs.update(frame, w.positions, rest).inserted, 0);
-  // Dragged 1.5 mm (more than the release distance, the former rule refused it): its rest point
+  // Dragged 1.5 mm (more than the release distance, yet a spring is inserted): its rest point
   // X is inside the tool; the spring starts radial, F = -k (R - |X - c|) (X - c)/|X - c|, with no
   // tangential stretch however far the placement moved the material point.
   for (auto& p : rest) p.x() += 0.0025;

@@ -1,4 +1,4 @@
-# tests/unit/netsim: delay line on a virtual clock (issue #5).
+# tests/unit/netsim: delay line on a virtual clock.
 hvss_add_test(NAME netsim_test
   SOURCES delay_line_test.cc delay_trace_test.cc netsim_flags_test.cc
   LIBS hvss_netsim

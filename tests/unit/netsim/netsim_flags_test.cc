@@ -1,5 +1,5 @@
 // common/netsim/netsim_flags.h: the shared --net-* flags become the delay line they describe, and
-// combinations the line cannot honour are refused by flag name (issue #5).
+// combinations the line cannot honour are refused by flag name.
 #include "common/netsim/netsim_flags.h"
 
 #include <gtest/gtest.h>

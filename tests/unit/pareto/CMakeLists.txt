@@ -1,4 +1,4 @@
-# tests/unit/pareto: speed against accuracy (issue #6): the Pareto front, the converged reference's
+# tests/unit/pareto: speed against accuracy: the Pareto front, the converged reference's
 # series and its comparison, the scene variants and the resampled meshes they name. The code is
 # the bench's own (bench/hvss_bench/), compiled in here so the test does not depend on
 # HVSS_BUILD_BENCH.

@@ -1,4 +1,4 @@
-// The new pieces of hvss-bench pareto / reference (issue #6), each pinned cheaply: the front
+// The pieces of hvss-bench pareto / reference, each pinned cheaply: the front
 // extraction, the reference series' file format and comparison, the scene variants, and the
 // resampled meshes with the counts scenes/README.md states.
 
@@ -142,7 +142,7 @@ struct MeshCount {
 };
 
 TEST(ResampledMeshes, CountsAsTheReadmeStates) {
-  // scenes/README.md, "Resampled kidneys": every mesh generate_meshes.sh writes for issue #6.
+  // scenes/README.md, "Resampled kidneys": every resampled mesh generate_meshes.sh writes.
   const MeshCount counts[] = {{"kidney_500.msh", 174, 477},    {"kidney_0.25x.msh", 547, 1624},
                               {"kidney_0.5x.msh", 1001, 3226}, {"kidney_2x.msh", 3447, 12684},
                               {"kidney_4x.msh", 6739, 26402},  {"kidney_50k.msh", 12544, 52115},

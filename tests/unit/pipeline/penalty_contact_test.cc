@@ -1,4 +1,4 @@
-// The penalty contact model (Heidelberger et al. 2004 consistent depth, issue #3): force from the
+// The penalty contact model (Heidelberger et al. 2004 consistent depth): force from the
 // penetration measured at the model's positions, and an exact reaction on the tissue nodes
 // (action = reaction). The detailed tests are in tests/unit/methods_contact.
 

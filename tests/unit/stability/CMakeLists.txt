@@ -1,4 +1,4 @@
-# tests/unit/stability: client stability under latency (issue #5): watchdog, passivity guard, and
+# tests/unit/stability: client stability under latency: watchdog, passivity guard, and
 # both inside the servo tick.
 hvss_add_test(NAME stability_test
   SOURCES feedback_watchdog_test.cc passivity_controller_test.cc servo_guard_test.cc

@@ -1,5 +1,6 @@
-// The servo tick with the watchdog and the passivity guard on must not allocate either (DESIGN.md).
-// Separate executable: it links tests/support/counting_new.cc, which counts every allocation.
+// The servo tick with the watchdog and the passivity guard on must not allocate either
+// (docs/ARCHITECTURE.md). Separate executable: it links tests/support/counting_new.cc, which counts
+// every allocation.
 #include "client/device/simulated_phantom.h"
 #include "client/servo/servo_loop.h"
 

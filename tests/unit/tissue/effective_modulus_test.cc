@@ -1,13 +1,13 @@
-// What the (E, nu) -> Teschner calibration (material_calibration.h) gives on real meshes
-// (issue #6): the effective moduli of the mass-point model on the kidney mesh, the graded Hertz
-// block and the structured test box, measured two ways, against the FEM tier, which must give
-// exactly the continuum's (patch test).
+// What the (E, nu) -> Teschner calibration (material_calibration.h) gives on real meshes: the
+// effective moduli of the mass-point model on the kidney mesh, the graded Hertz block and the
+// structured test box, measured two ways, against the FEM tier, which must give exactly the
+// continuum's (patch test).
 //   affine:  every node on x = (I + eps) X; energy / continuum energy (an upper bound: the
 //            network is not allowed to relax);
 //   relaxed: surface nodes on the affine field, interior nodes free, at static equilibrium (the
 //            effective modulus of the body under displacement boundary conditions).
 // Strains: uniaxial stress (-> E), simple shear (-> mu), hydrostatic (-> K). Figures printed
-// here are the ones in docs/PERFORMANCE_TISSUE.md ("Calibration").
+// here are the ones in docs/PERFORMANCE.md.
 
 #include <gtest/gtest.h>
 

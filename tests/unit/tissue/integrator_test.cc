@@ -69,7 +69,7 @@ TEST(TissueIntegrators, ImplicitEulerConservesMomentumAndDissipatesEnergy) {
   // The drift is measured against the momentum the nodes carry, sum m|v|, not against their sum
   // p0: the random velocities largely cancel, and the drift comes from the CG residual on the
   // nodes' own momenta. (gcc Release: |p0| = 0.26 of it, drift 5.7e-11, this bound 4.8e-10; the
-  // clang ASan build has a smaller |p0|, and the old bound 1e-6 |p0| failed there at 5.0e-11.)
+  // clang ASan build has a smaller |p0|, where a bound of 1e-6 |p0| fails at 5.0e-11.)
   double carried = 0;
   for (int i = 0; i < m.node_count(); ++i) carried += m.masses()[i] * m.velocities()[i].norm();
   double e_prev = m.kinetic_energy() + m.potential_energy();

@@ -219,7 +219,7 @@ TEST(RegionSleeping, KeepsMomentumOfAMovingBodyAndNeverAddsEnergy) {
 }
 
 // A body resting against a load that the server re-sets every step with rounding-level changes
-// (a held contact) goes to sleep, and stays asleep (issue #6: it used to stay awake forever).
+// (a held contact) goes to sleep, and stays asleep (rounding-level load changes do not wake it).
 TEST(RegionSleeping, ABodyHeldUnderAConstantContactSleeps) {
   MassPointModel m = bar(loose());
   const int p = pressed(m);

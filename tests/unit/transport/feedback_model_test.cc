@@ -167,7 +167,7 @@ TEST(ContactStiffness, ProjectionKeepsWhatIsAlreadyInside) {
   EXPECT_TRUE(project_to_device(s, kDevice).isApprox(s, 1e-12));
 }
 
-// Issue #4 (StiffnessSource::method): a force method that reports its tangent
+// StiffnessSource::method: a force method that reports its tangent
 // (loop::StepResult::tool_stiffness) is used as reported, symmetrised and projected; without one
 // the secant estimate is the fallback.
 TEST(ContactStiffness, UsesTheForceMethodsOwnStiffnessWhenReported) {
@@ -193,7 +193,7 @@ TEST(ContactStiffness, UsesTheForceMethodsOwnStiffnessWhenReported) {
   EXPECT_NEAR(est.update(r)(2, 2), 800.0, 40.0);
 }
 
-// Issue #5 (the default, StiffnessSource::bounded): the secant is sent, its normal stiffness
+// StiffnessSource::bounded (the default): the secant is sent, its normal stiffness
 // bounded by a reported tangent (the frozen tissue is at least as stiff as the relaxed one).
 TEST(ContactStiffness, BoundedSendsTheSecantCappedByTheMethodsTangent) {
   Field field;

@@ -1,6 +1,6 @@
 // Round-trip latency of ToolCommand -> Feedback the way server and client will run it: receive in
 // the listener, hand over to a thread, write from that thread (never from the listener). Printed,
-// not asserted (timing is judged by distributions elsewhere; DESIGN.md). Two set-ups:
+// not asserted (timing is judged by distributions elsewhere; docs/ARCHITECTURE.md). Two set-ups:
 //   in-process: two participants of one domain (Cyclone's local delivery, no sockets);
 //   udp loopback: two domains of one process that appear as one domain on the wire
 //                 (ExternalDomainId), so every sample crosses the lo interface like between two
