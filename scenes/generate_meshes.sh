@@ -159,8 +159,8 @@ if [[ "$fail" != "0" ]]; then
 fi
 # The other meshes come from the same sources with other sizes (gmsh -setnumber); no paper counts
 # to meet, the other checks as above, and a target tetrahedron count (+-10 %) where one is given.
-#   The Hertz validation block (issue #6): one source, two sizings (bench and test).
-#   The resampled kidney scene (issue #6, speed against accuracy and scaling): kidney.geo and
+#   The Hertz validation block: one source, two sizings (bench and test).
+#   The resampled kidney scene (speed against accuracy and scaling): kidney.geo and
 #   tumour.geo with every size scaled by size_factor (the same surface grading, finer or coarser),
 #   at about 1/4, 1/2, 2 and 4 x the paper's tetrahedra (kidney 6538, tumour 583), plus kidneys of
 #   ~500 and ~50 000 tetrahedra for the scaling runs. The factors were found by trying (the count

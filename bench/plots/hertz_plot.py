@@ -1,9 +1,9 @@
 #!/usr/bin/python3
-"""Chart of `hvss-bench hertz --json` (issue #6) for docs/RESULTS.md.
+"""Chart of `hvss-bench hertz --json` for docs/RESULTS.md.
 
 Reads the JSON and writes one PNG with two panels: force against depth on log-log axes (Hertz's
 F = 4/3 E/(1-nu^2) sqrt(R) d^1.5 as a line, each tissue model's raw samples as markers), and each
-model's relative error against Hertz per depth, with the issue's 10 % floor.
+model's relative error against Hertz per depth, with the 10 % accuracy floor.
 
 Uses Debian's python3-matplotlib (deploy/setup.sh), hence /usr/bin/python3 rather than whatever
 python3 is first on PATH. Usage:

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Charts of `hvss-bench latency` (issue #5) for docs/LATENCY.md.
+"""Charts of `hvss-bench latency` for docs/LATENCY.md.
 
 Reads the CSV written by `hvss-bench latency --csv FILE` (or the `--json` output: the same
 columns, without the diagnostics) and writes three PNGs:

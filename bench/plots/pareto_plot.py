@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Pareto chart of `hvss-bench pareto --json` (issue #6) for docs/RESULTS.md.
+"""Pareto chart of `hvss-bench pareto --json` for docs/RESULTS.md.
 
 Three panels against the same cost axis (thread CPU seconds per simulated second: the share of
 one core a configuration needs to keep real time, comparable across server rates): force error

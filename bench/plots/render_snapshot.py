@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""PNG snapshot of a deformed hvss scene from the .vtu files hvss-observe writes (issue #7).
+"""PNG snapshot of a deformed hvss scene from the .vtu files hvss-observe writes.
 
     render_snapshot.py --out scene.png [--title T] [--elev 25 --azim -60] FILE...
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Scaling chart of `hvss-bench scaling --json` (issue #6) for docs/RESULTS.md.
+"""Scaling chart of `hvss-bench scaling --json` for docs/RESULTS.md.
 
 Two panels on log-log axes against the number of nodes: the tissue's time per server step and
 the collision's (preprocessing + BVH refit + penetration query), medians over the steps in

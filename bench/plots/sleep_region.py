@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Chart of `hvss-bench sleep --csv FILE` (docs/RESULTS.md, "Region sleeping"): on the Hertz block,
 step time against the awake (disturbed) region per sleep setting, and the force error sleeping
-costs against the Eq. 2 smoothing level of issue #3: like for like, both after the 1 kHz map +
+costs against the Eq. 2 smoothing level: like for like, both after the 1 kHz map +
 smooth the device receives (columns error_eq2_z_smoothed_n2, smoothing_level_z_n2 of the
 reference run), with the raw server-side error for comparison.
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Stability maps of `hvss-bench stability --json` (issue #6): one panel per method, contact
+"""Stability maps of `hvss-bench stability --json`: one panel per method, contact
 stiffness scale (x) against integrator / tissue step and tool speed (y), each cell stable (green)
 or failed (red, with the reason's initial). Usage: stability_map.py RUNS.json OUT.png"""
 import json
