@@ -35,7 +35,7 @@ struct LameParameters {
 // face-diagonal edges only), so the effective modulus differs from E by a mesh-dependent factor.
 // tissue_test checks it on a uniformly stretched block (within [0.5, 2] x E);
 // effective_modulus_test.cc measures it per mesh: ~1 % in E on gmsh's unstructured meshes, 35 %
-// high on a structured one (docs/PERFORMANCE.md).
+// high on a structured one (docs/RESULTS.md, "Calibration of the mass-point model").
 LameParameters lame_parameters(const Material& m);
 
 // k [J] of the distance constraint of an edge whose incident tetrahedra have total volume

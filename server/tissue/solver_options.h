@@ -47,7 +47,7 @@ struct ImplicitSolverOptions {
   // move_node, or (every node) gravity or new solver options. When every node sleeps, step()
   // returns at once. An asleep node carries at most 2 sleep_force unbalanced, a position error
   // ~ 2 sleep_force / k_node, plus what sleep_velocity would still have moved (~nm at these
-  // defaults; the force error on the kidney scene is in docs/PERFORMANCE.md).
+  // defaults; the force error sleeping costs: docs/RESULTS.md, "Region sleeping").
   bool sleeping = true;
   double sleep_velocity = 1e-6;  // [m/s]
   double sleep_force = 1e-6;     // [N]

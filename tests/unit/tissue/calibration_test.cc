@@ -12,7 +12,7 @@
 namespace hvss::tissue {
 namespace {
 
-// The documented factor (docs/PERFORMANCE.md, material_calibration.h): the effective
+// The documented factor (docs/RESULTS.md, material_calibration.h): the effective
 // modulus of the structured test mesh is within [1/2, 2] of the continuum value.
 constexpr double kFactor = 2.0;
 

@@ -260,7 +260,7 @@ TEST(CorotationalTet, RigidMotionGivesZeroForce) {
 // Patch test (the consistency of a finite element): under any affine deformation the interior
 // nodes of an irregular mesh are in equilibrium, and the energy is the continuum energy of the
 // deformation exactly. The Teschner network fails it on the same mesh (its interior nodes feel
-// a net force: why its effective modulus is mesh-dependent, docs/PERFORMANCE.md).
+// a net force: why its effective modulus is mesh-dependent, docs/RESULTS.md).
 TEST(CorotationalTet, PassesThePatchTestOnAnIrregularMesh) {
   std::mt19937 rng(8);
   BodySpec fem = fem_box(5, 4, 3, {0.05, 0.04, 0.03});

@@ -7,7 +7,7 @@
 //   relaxed: surface nodes on the affine field, interior nodes free, at static equilibrium (the
 //            effective modulus of the body under displacement boundary conditions).
 // Strains: uniaxial stress (-> E), simple shear (-> mu), hydrostatic (-> K). Figures printed
-// here are the ones in docs/PERFORMANCE.md.
+// here are the ones in docs/RESULTS.md ("Calibration of the mass-point model").
 
 #include <gtest/gtest.h>
 
