@@ -6,6 +6,8 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <vector>
 
@@ -54,6 +56,16 @@ Eigen::Vector3d face_fallback_direction(std::span<const Eigen::Vector3d> x,
 }
 
 }  // namespace
+
+HoldLaw hold_law(double gap, double stiffness, double band) {
+  if (band <= 0) return {stiffness * std::max(0.0, -gap), gap < 0 ? stiffness : 0.0};
+  if (gap >= band) return {0, 0};
+  if (gap >= 0) {
+    const double w = band - gap;
+    return {stiffness * w * w / (2 * band), stiffness * w / band};
+  }
+  return {stiffness * (0.5 * band - gap), stiffness};
+}
 
 ToolPenetration tool_penetration(const ContactFrame& frame, const tissue::MassPointModel& model) {
   ToolPenetration out;
@@ -185,7 +197,18 @@ void ContactSurfaceDeformation::hold(const ContactFrame& frame, tissue::MassPoin
     const auto bodies = tool_bodies(frame, model);
     const auto surfaces = all_surfaces(frame);
     const double band = options_.hold_band;
-    const auto faces = overlapping_faces(*frame.surfaces, surfaces, x, c, inside + band);
+    // Backward Euler evaluates the hold at the end of the step, so each face's law is linearised
+    // at the gap it is heading for: its gap now minus how far it approaches the tool in one step
+    // at its present speed. A tissue that follows a withdrawing tool (or a tool that slides onto
+    // it) is caught within the band instead of one step late.
+    const auto v = model.velocities();
+    const double reach = band + 2 * band;  // faces up to two bands beyond the band may arrive
+    const auto faces = overlapping_faces(*frame.surfaces, surfaces, x, c, inside + reach);
+    const auto heading = [&](const Eigen::Vector3d& velocity, const Eigen::Vector3d& n,
+                             double gap) {
+      const double approach = std::max(0.0, -velocity.dot(n)) * frame.step_s;
+      return gap - approach;
+    };
     const auto add = [&](int node, const Eigen::Vector3d& f, const Eigen::Matrix3d& stiffness) {
       if (slot_[node] == -2) return;
       if (slot_[node] < 0) {
@@ -201,11 +224,18 @@ void ContactSurfaceDeformation::hold(const ContactFrame& frame, tissue::MassPoin
     for (const auto& face : faces) {
       if (face.distance < 1e-12) continue;
       const Eigen::Vector3d n = (face.point - c) / face.distance;
-      const double e = std::max(0.0, target - face.distance);
+      const double gap = face.distance - target;
+      Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+      for (int j = 0; j < 3; ++j) velocity += face.barycentric[j] * v[face.nodes[j]];
+      const double predicted = heading(velocity, n, gap);
+      const HoldLaw law = hold_law(predicted, k, band);
+      if (law.stiffness == 0) continue;
+      // The law's tangent at the predicted gap, as a load at the present position.
+      const double force_now = law.force - law.stiffness * (gap - predicted);
       for (int j = 0; j < 3; ++j) {
         const double b = face.barycentric[j];
         if (b <= 0 || model.is_fixed(face.nodes[j])) continue;
-        add(face.nodes[j], k * b * e * n, k * b * n * n.transpose());
+        add(face.nodes[j], b * force_now * n, b * law.stiffness * n * n.transpose());
       }
     }
     // Nodes inside the tool that no such face holds (interior nodes of a deep press).
@@ -217,7 +247,8 @@ void ContactSurfaceDeformation::hold(const ContactFrame& frame, tissue::MassPoin
         const double d = v.norm();
         if (d >= inside || d < 1e-12) continue;
         const Eigen::Vector3d n = v / d;
-        add(i, k * (target - d) * n, k * n * n.transpose());
+        const HoldLaw law = hold_law(d - target, k, band);
+        add(i, law.force * n, law.stiffness * n * n.transpose());
       }
     }
   }

@@ -27,14 +27,24 @@ struct ContactSurfaceOptions {
   double hold_stiffness = 1e5;
   // With the hold, points deeper than this are placed before the sub-steps (m, see below).
   double place_depth = 1e-4;
-  // Faces this far outside the contact surface are held too, with no force at their position
-  // (see below): the contact engages within the sub-steps instead of after them (m).
+  // Width of the hold's band outside the contact surface, where its force grows from 0 (m, see
+  // hold_law and below).
   double hold_band = 5e-5;
   // A hold that pulled its node into the tool by more than this at the end of the sub-steps is
   // released (N, see below). Not 0: stopping a node that arrives at the contact surface with the
   // speed of the tool's last step takes a small inward load (~m v / h ~ 1e-5 N on the kidney).
   double release_force = 1e-4;
 };
+
+// The hold's normal force on a face or node at signed gap g outside the contact surface (g < 0:
+// inside), with its stiffness -df/dg: zero beyond the band w, k (w - g)^2 / (2 w) within it, and
+// k (w / 2 - g) inside: continuous with its slope, so a face that slides in or out of the band,
+// or across the contact surface, changes the force smoothly.
+struct HoldLaw {
+  double force = 0;      // N, pushing the tissue out of the tool
+  double stiffness = 0;  // N/m
+};
+HoldLaw hold_law(double gap, double stiffness, double band);
 
 struct ContactResolution {
   int passes = 0;
@@ -87,22 +97,24 @@ ContactResolution resolve_onto_tool(const ContactFrame& frame, tissue::MassPoint
 // its stiff-spring form, taken implicitly (MassPointModel::set_external_force with stiffness, as
 // Baraff & Witkin 1998 enforce contact constraints inside backward Euler). A coarse surface meets
 // the tool mostly at face interiors (Spillmann & Teschner's coarse-sampling case), so the hold is
-// per face: every face whose closest point q to the centre c lies within hold_band outside the
-// contact surface (|q - c| < r - margin/2 + hold_band), n = (q - c)/|q - c|, barycentric b, gets
-//     e = max(0, target - |q - c|),  f_k = k_hold b_k e n,  K_k = k_hold b_k n n^T   (vertex k),
-// a frictionless spring along n (held tissue may slide along the tool) anchored on the contact
-// surface (target = r - margin), lumped by row sums as the penalty contact is; a node inside the
-// tool that no such face holds gets k_hold (target - d) n, k_hold n n^T.
-//   - The band: a face just outside at the step's start (the tool slid on) gets the stiffness but
-//     no force, so it cannot sink into the tool during the solve; without it the contact would
-//     engage only after the sub-steps, by placement, and those jolts make the tissue bounce off a
-//     sliding tool. A face in the band may stop up to hold_band before the surface for one step.
-//   - k_hold = 1e5 N/m: a face carrying the whole 0.1 N sinks 1 um (below the re-placement
-//     trigger), so at rest nothing is re-placed, the state is stationary and the model can sleep;
-//     ~1e3 x a tissue node's stiffness, which block-Jacobi takes in its 3x3 diagonal blocks.
+// per face: every face whose closest point q to the centre c lies near the contact surface
+// (target = r - margin), n = (q - c)/|q - c|, barycentric b, gap g = |q - c| - target, gets
+//     f_k = b_k phi(g_p) n,   K_k = b_k phi'(g_p) n n^T   (vertex k, linearised at g_p),
+// phi = hold_law (zero beyond hold_band, smooth within it, a spring of k_hold past the surface):
+// a frictionless push along n (held tissue may slide along the tool), lumped by row sums as the
+// penalty contact is; a node inside the tool that no such face holds gets the same law.
+//   - g_p: backward Euler evaluates the load at the end of the step, so the law is linearised at
+//     the gap the face heads for, g minus its approach to the tool over one step at its present
+//     speed: a face the tool slides onto, or that follows a withdrawing tool, is held inside the
+//     band instead of one step late (and then placed: a jolt).
+//   - The band (hold_band, 50 um): the force grows from 0 as a face approaches, so faces enter
+//     and leave the contact without a jump; at rest a face carrying F sits sqrt(2 w F / k)
+//     inside the band's outer edge, a few tens of um outside the tool: invisible.
+//   - k_hold = 1e5 N/m past the surface: ~1e3 x a tissue node's stiffness, which block-Jacobi
+//     takes in its 3x3 diagonal blocks.
 //   - Unilateral (an active set, the constraint only pushes): a node whose hold pulled it into the
 //     tool by more than release_force at the end of the last sub-steps (the tissue was leaving) is
-//     not held for one step; a face beyond the band is not held at all.
+//     not held for one step.
 // apply() places only points deeper than place_depth (a tool jump) and then holds; the rest is
 // resolved inside the solve. after_tissue_step() reads the hold's reaction (hold_force()) and
 // places whatever still penetrates by more than half the tolerance, so the state the client renders
@@ -120,12 +132,13 @@ class ContactSurfaceDeformation final : public DeformationMethod {
   void after_tissue_step(const ContactFrame& frame, tissue::MassPointModel& model) override;
   const ContactResolution& last_resolution() const { return last_; }
   const ContactSurfaceOptions& options() const { return options_; }
-  // Takes effect from the next apply() (loop::Simulation turns the hold off for the insert-spring
-  // force, see simulation.cc).
+  // Takes effect from the next apply().
   void set_options(const ContactSurfaceOptions& options) { options_ = options; }
   // Force of the hold on the tool at the end of the last sub-steps, before the final resolution:
   // -(sum of the hold forces on the tissue) (N). Zero without a hold.
   const Eigen::Vector3d& hold_force() const { return hold_force_; }
+  // The hold's reaction (hold_force()); no tangent: the hold is ~1e5 N/m per face.
+  ContactReaction contact_reaction() const override { return {hold_force_, std::nullopt}; }
   int held_nodes() const { return static_cast<int>(held_.size()); }
 
  private:

@@ -23,6 +23,9 @@ class DeformationMethod {
   // force step: lets a placement method (contact surface) undo what the sub-steps pushed back.
   virtual void after_tissue_step(const ContactFrame& /*frame*/, tissue::MassPointModel& /*model*/) {
   }
+  // The reaction on the tool of the contact this step applied, after after_tissue_step(): what
+  // the tissue pushes back with (action = reaction).
+  virtual ContactReaction contact_reaction() const = 0;
 };
 
 }  // namespace hvss::deformation

@@ -11,16 +11,16 @@ InsertSpringSettings insert_spring_settings(const v1::Methods& methods) {
     s.release_distance = methods.insert_spring_release_distance();
   }
   if (methods.has_insert_spring_max_springs()) s.max_springs = methods.insert_spring_max_springs();
-  s.anchor = methods.deformation() == v1::DEFORMATION_INSERT_SPRING ? SpringAnchor::material
-                                                                    : SpringAnchor::balance;
   return s;
 }
 
 void InsertSpringDeformation::apply(const ContactFrame& frame, tissue::MassPointModel& model,
                                     ContactLoads& loads) {
   last_total_.setZero();
+  applied_.clear();
   const auto positions = model.positions();
   springs_.update(frame, positions);
+  stiffness_ = springs_.tool_stiffness(frame.tool_centre, frame.tool_radius, positions);
   if (springs_.springs().empty()) return;
   for (const auto& [node, f] : springs_.node_forces(frame.tool_centre, positions)) {
     loads.add(node, f);
@@ -36,6 +36,23 @@ void InsertSpringDeformation::apply(const ContactFrame& frame, tissue::MassPoint
                 k * s.barycentric[c] * Eigen::Matrix3d::Identity());
     }
   }
+  // The reaction read at the end of the sub-steps, as the nodes felt these loads.
+  for (const auto& [node, f] : springs_.node_forces(frame.tool_centre, positions)) {
+    applied_.add(node, f, Eigen::Matrix3d::Zero(), positions[static_cast<std::size_t>(node)]);
+  }
+  for (const InsertedSpring& s : springs_.springs()) {
+    for (int c = 0; c < 3; ++c) {
+      const int node = s.nodes[c];
+      applied_.add(node, Eigen::Vector3d::Zero(),
+                   k * s.barycentric[c] * Eigen::Matrix3d::Identity(),
+                   positions[static_cast<std::size_t>(node)]);
+    }
+  }
+}
+
+void InsertSpringDeformation::after_tissue_step(const ContactFrame& /*frame*/,
+                                                tissue::MassPointModel& model) {
+  reaction_ = applied_.reaction(model.positions());
 }
 
 }  // namespace hvss::deformation

@@ -16,9 +16,8 @@
 namespace hvss::deformation {
 
 // The scene's insert-spring parameters (scene.proto Methods), the settings' defaults for fields a
-// scene that skipped the loader leaves unset. Shared with the insert-spring force. The anchor is
-// material when the deformation is insert spring (the force then mirrors the deformation's
-// springs exactly), balance otherwise (see inserted_springs.h).
+// scene that skipped the loader leaves unset. Shared with the balance-spring force, which sets
+// its own anchor.
 InsertSpringSettings insert_spring_settings(const v1::Methods& methods);
 
 class InsertSpringDeformation final : public DeformationMethod {
@@ -30,6 +29,10 @@ class InsertSpringDeformation final : public DeformationMethod {
   std::string_view name() const override { return "insert_spring"; }
   void apply(const ContactFrame& frame, tissue::MassPointModel& model,
              ContactLoads& loads) override;
+  void after_tissue_step(const ContactFrame& frame, tissue::MassPointModel& model) override;
+  // Minus the springs' loads as the nodes felt them at the end of the sub-steps, with the
+  // springs' tangent at the step's start (InsertedSprings::tool_stiffness).
+  ContactReaction contact_reaction() const override { return {reaction_, stiffness_}; }
 
   const InsertedSprings& springs() const { return springs_; }
   // Sum of the external forces set by the last apply() (N), for checking action = reaction.
@@ -43,6 +46,9 @@ class InsertSpringDeformation final : public DeformationMethod {
 
   InsertedSprings springs_;
   Eigen::Vector3d last_total_{0, 0, 0};
+  LoadRecord applied_;
+  Eigen::Vector3d reaction_{0, 0, 0};
+  Eigen::Matrix3d stiffness_ = Eigen::Matrix3d::Zero();
 };
 
 }  // namespace hvss::deformation

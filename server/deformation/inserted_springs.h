@@ -149,6 +149,11 @@ class InsertedSprings {
   // Sum of the spring forces on the tool: -k sum_i s_i.
   Eigen::Vector3d tool_force(const Eigen::Vector3d& tool_centre,
                              std::span<const Eigen::Vector3d> positions) const;
+  // -dF/dc of tool_force with the tissue held fixed (N/m): the tool ends move rigidly with the
+  // tool, so a sticking spring adds k I; a spring at its slip cap (|t| = L above) slides its tool
+  // end along its tangential offset t: no stiffness along t, k across it, k (I - t t^T / |t|^2).
+  Eigen::Matrix3d tool_stiffness(const Eigen::Vector3d& tool_centre, double tool_radius,
+                                 std::span<const Eigen::Vector3d> positions) const;
   // The reactions on the tissue nodes, +k s_i split by the barycentric weights (one entry per
   // spring and triangle corner); they sum to exactly -tool_force at the same state.
   std::vector<std::pair<int, Eigen::Vector3d>> node_forces(

@@ -6,6 +6,7 @@ namespace hvss::deformation {
 
 void PenaltyDeformation::apply(const ContactFrame& frame, tissue::MassPointModel& model,
                                ContactLoads& loads) {
+  applied_.clear();
   if (!frame.in_contact()) return;
   // The contact's stiffness goes with its force, so the tissue takes the penalty spring
   // implicitly (no chatter at stiff k). Nodes shared by several contacts accumulate in `loads`.
@@ -13,7 +14,13 @@ void PenaltyDeformation::apply(const ContactFrame& frame, tissue::MassPointModel
   for (std::size_t c = 0; c < contact.node_forces.size(); ++c) {
     const auto& [node, f] = contact.node_forces[c];
     loads.add(node, f, contact.node_stiffness[c]);
+    applied_.add(node, f, contact.node_stiffness[c], model.positions()[node]);
   }
+}
+
+void PenaltyDeformation::after_tissue_step(const ContactFrame& /*frame*/,
+                                           tissue::MassPointModel& model) {
+  reaction_ = applied_.reaction(model.positions());
 }
 
 }  // namespace hvss::deformation

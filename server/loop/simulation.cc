@@ -86,8 +86,13 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
       spdlog::warn("t={:.3f}s: tool {} crossed a thin part of the tissue within one step", time(),
                    i);
     }
-    tool.frame = deformation::ContactFrame{targets[i].centre, radius, pre.first_contact,
-                                           std::move(pre.contacts), &tissue_.surfaces};
+    tool.frame = deformation::ContactFrame{};
+    tool.frame.tool_centre = targets[i].centre;
+    tool.frame.tool_radius = radius;
+    tool.frame.first_contact = pre.first_contact;
+    tool.frame.contacts = std::move(pre.contacts);
+    tool.frame.surfaces = &tissue_.surfaces;
+    tool.frame.step_s = period_;
     out[i].contact = tool.frame.in_contact();
   }
 
@@ -104,7 +109,9 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
   const StepHealth health = advance_tissue(cg_iterations);
   times.tissue_us = lap_us(lap);
   for (Tool& tool : tools_) {
-    if (tool.present) tool.deformation->after_tissue_step(tool.frame, tissue_.model);
+    if (!tool.present) continue;
+    tool.deformation->after_tissue_step(tool.frame, tissue_.model);
+    tool.frame.reaction = tool.deformation->contact_reaction();
   }
   times.deformation_us += lap_us(lap);
   // Refit only what a tool can touch (the scene's tool.touches: nothing else is ever queried).

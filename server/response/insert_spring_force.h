@@ -1,7 +1,15 @@
 #pragma once
-// Insert-spring response force (paper, Sec. II-C): the force on the tool is the sum of the forces
-// of the zero-length springs inserted between the tool and the tissue (inserted_springs.h).
-// It keeps its own springs, so it works with any deformation method (see InsertSpringForce).
+// The paper's insert-spring response force taken literally (Sec. II-C, FORCE_INSERT_SPRING_BALANCE,
+// "insert_spring_balance"): the sum of the forces of zero-length springs inserted between the
+// tool and the touched tissue (inserted_springs.h), kept by this force method itself and updated
+// from each frame by the same rule as the insert-spring deformation's.
+//
+// The springs' tissue ends are the settings' anchor: balance (the touched points' rest
+// positions, what make_force gives) measures k x how far the tool holds the touched points from
+// rest, whichever deformation ran; it is not the tissue's reaction, which a tumour riding on its
+// bindings makes much smaller (docs/RESULTS.md). The springs are evaluated at the tissue state
+// this server step started from (one step of lag). The default insert-spring force reads the
+// deformation's own contact instead (contact_spring_force.h).
 
 #include "server/deformation/inserted_springs.h"
 #include "server/response/force_method.h"
@@ -10,33 +18,13 @@
 
 namespace hvss::response {
 
-// The paper's system pairs this force with the contact-surface deformation, so it must not depend
-// on the deformation inserting springs: it keeps its own InsertedSprings, updated from each frame
-// by the same rule, and the scene's methods choose the tissue end (insert_spring_settings):
-//   - with the insert-spring deformation, material points. The force then updates and evaluates
-//     its springs at the tissue state this server step started from (the positions it saw at the
-//     end of the previous step; the rest positions before the first step), which is exactly the
-//     state the deformation used for this step: the two spring sets are identical and the tool
-//     force is exactly minus the sum of the forces put on the tissue (action = reaction). The
-//     cost is one step (1/server rate) of lag behind the tissue, the lag the tissue has behind
-//     those forces anyway.
-//   - with any other deformation, balance points (the touched material points' rest positions,
-//     fixed): a contact-surface deformation keeps the tissue on the tool's surface, where a
-//     material tissue end would travel with the tool end and measure nothing. The force is then
-//     k * (how far the tool holds each touched point away from its balance position), pointing
-//     back out of the tissue, released when the tool returns past those points. Springs slip
-//     by sliding their tool end and start facing their balance point (inserted_springs.h), so
-//     the normal force holds over a stroke (figures: docs/RESULTS.md).
 class InsertSpringForce final : public ForceMethod {
  public:
   explicit InsertSpringForce(deformation::InsertSpringSettings settings) : springs_(settings) {}
-  std::string_view name() const override { return "insert_spring"; }
+  std::string_view name() const override { return "insert_spring_balance"; }
   Eigen::Vector3d tool_force(const deformation::ContactFrame& frame,
                              const tissue::MassPointModel& model) override;
-  // F = -k sum_i (c + r_i - x_t,i): the tool ends move rigidly with the tool, so a sticking
-  // spring adds k I. A spring at its slip cap (|t| = L, inserted_springs.h) slides its tool end
-  // with the tool along its tangential offset t: no stiffness along t, k across it, so it adds
-  // k (I - t t^T / |t|^2).
+  // The springs' tangent (InsertedSprings::tool_stiffness).
   std::optional<Eigen::Matrix3d> tool_stiffness() const override { return stiffness_; }
 
   const deformation::InsertedSprings& springs() const { return springs_; }

@@ -2,6 +2,7 @@
 
 #include "server/deformation/insert_spring_deformation.h"
 #include "server/deformation/make_deformation.h"
+#include "server/response/contact_spring_force.h"
 #include "server/response/deformable_model_force.h"
 #include "server/response/insert_spring_force.h"
 #include "server/response/penalty_force.h"
@@ -16,7 +17,12 @@ std::unique_ptr<ForceMethod> make_force(const v1::Methods& methods) {
     case v1::FORCE_DEFORMABLE_MODEL:
       return std::make_unique<DeformableModelForce>();
     case v1::FORCE_INSERT_SPRING:
-      return std::make_unique<InsertSpringForce>(deformation::insert_spring_settings(methods));
+      return std::make_unique<ContactSpringForce>();
+    case v1::FORCE_INSERT_SPRING_BALANCE: {
+      auto settings = deformation::insert_spring_settings(methods);
+      settings.anchor = deformation::SpringAnchor::balance;
+      return std::make_unique<InsertSpringForce>(settings);
+    }
     default:
       throw NotImplemented("unknown force method " + std::to_string(methods.force()));
   }

@@ -16,7 +16,8 @@ const std::map<std::string, v1::ForceMethod>& force_methods() {
   static const std::map<std::string, v1::ForceMethod> names{
       {"penalty", v1::FORCE_PENALTY},
       {"deformable_model", v1::FORCE_DEFORMABLE_MODEL},
-      {"insert_spring", v1::FORCE_INSERT_SPRING}};
+      {"insert_spring", v1::FORCE_INSERT_SPRING},
+      {"insert_spring_balance", v1::FORCE_INSERT_SPRING_BALANCE}};
   return names;
 }
 

@@ -7,8 +7,8 @@
 //     (1 mm: the springs are zero-length, so the tissue lags the tool by their stretch), penalty
 //     some (more than the contact surface's tolerance);
 //   - action = reaction between tool and tissue, where the force method measures the same
-//     interaction the deformation applies (penalty and insert-spring deformation with the penalty,
-//     deformable-model or insert-spring force... see kConsistent): at the end of the press, where
+//     interaction the deformation applies (the deformable-model and insert-spring forces with
+//     every deformation, the penalty force with its own): at the end of the press, where
 //     the tool comes to rest slowly, the force on the tool equals the load the tissue passes to
 //     its support (the internal forces at the fixed hilum nodes; the internal forces of the
 //     tissue sum to zero, so at rest sum_free f_int = -sum_fixed f_int = the tool's push);
@@ -119,17 +119,14 @@ TEST_P(Combination, PressTumourPath) {
   }
 
   // Action = reaction at rest, where force and deformation measure the same interaction: the
-  // penalty and insert-spring deformations push the tissue with forces, which the deformable
-  // model (any) and the matching force method read back; the contact surface holds the touched
-  // tissue with the implicit hold during the sub-steps (contact_surface.h), whose reaction the
-  // deformable model reads (without the hold it would read far more than the support load).
-  // Not checked: the penalty force with the contact surface (it reads ~0: no penetration
-  // is left), the balance-anchored insert spring (a proxy; docs/RESULTS.md), and the mixed
-  // force-based pairs, which measure a different law than they apply.
-  const bool consistent =
-      f == hvss::v1::FORCE_DEFORMABLE_MODEL ||
-      (d == hvss::v1::DEFORMATION_PENALTY && f == hvss::v1::FORCE_PENALTY) ||
-      (d == hvss::v1::DEFORMATION_INSERT_SPRING && f == hvss::v1::FORCE_INSERT_SPRING);
+  // deformable model reads the tissue's internal forces over the contact patch and the
+  // insert-spring force the springs the deformation holds the tissue with (its hold, springs or
+  // penalty loads, contact_spring_force.h), whatever the deformation. Not checked: the penalty
+  // force with the contact surface (it reads ~0: no penetration is left) and with the insert
+  // springs (it measures penetration with its own stiffness, a different law than applied).
+  const bool consistent = f == hvss::v1::FORCE_DEFORMABLE_MODEL ||
+                          f == hvss::v1::FORCE_INSERT_SPRING ||
+                          (d == hvss::v1::DEFORMATION_PENALTY && f == hvss::v1::FORCE_PENALTY);
   if (consistent) {
     ASSERT_GT(r.support_at_press.norm(), 0);
     EXPECT_LE((r.force_at_press - r.support_at_press).norm(), 0.1 * r.support_at_press.norm());
@@ -145,14 +142,26 @@ TEST_P(Combination, PressTumourPath) {
 
   // The paper's pair keeps its normal force while the tool strokes sideways pressed 5 mm in.
   // Geometry bound: moving 6 mm across the 9 mm tumour at constant height lowers the depth into
-  // the undeformed tumour from 5 to 9 + 5 - sqrt(6^2 + 9^2) = 3.2 mm (x0.64); the balance springs
-  // are linear in depth, so a quarter of the resting force is a loose floor. No spike: no step
-  // changes the force by more than half of it.
+  // the undeformed tumour from 5 to 9 + 5 - sqrt(6^2 + 9^2) = 3.2 mm (x0.64), so a quarter of the
+  // resting force is a loose floor. No jolt: no step changes the force by more than a third of it
+  // (the hold's law is continuous, contact_surface.h).
   if (d == hvss::v1::DEFORMATION_CONTACT_SURFACE && f == hvss::v1::FORCE_INSERT_SPRING) {
     EXPECT_GT(r.force_at_press.z(), 0);
     EXPECT_GE(r.min_stroke_normal, 0.25 * r.force_at_press.z());
-    EXPECT_LE(r.max_step_change, 0.5 * r.force_at_press.norm());
+    EXPECT_LE(r.max_step_change, 0.34 * r.force_at_press.norm());
   }
+}
+
+// The paper's insert spring taken literally (springs to the rest positions, Table III as
+// printed): bounded and finite on the paper's pair, and larger than the tissue's reaction (it
+// measures how far the tool holds the tissue from rest; docs/ARCHITECTURE.md).
+TEST(BalanceSprings, ReadMoreThanTheSupportLoadOnThePapersPair) {
+  const PathRun r =
+      run_path(hvss::v1::DEFORMATION_CONTACT_SURFACE, hvss::v1::FORCE_INSERT_SPRING_BALANCE);
+  EXPECT_EQ(r.non_finite, 0);
+  EXPECT_LE(r.max_force, kDeviceMaxForce);
+  EXPECT_EQ(r.max_withdrawn_force, 0);
+  EXPECT_GT(r.force_at_press.norm(), 1.5 * r.support_at_press.norm());
 }
 
 std::string name(const testing::TestParamInfo<Combination::ParamType>& info) {
