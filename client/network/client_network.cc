@@ -87,6 +87,7 @@ struct ClientNetwork::Impl {
     if (sent_seq[i].load(std::memory_order_acquire) != seq) return;
     const int64_t rtt = s.recv_stamp_ns - sent_ns[i].load(std::memory_order_relaxed);
     round_trips.fetch_add(1, std::memory_order_relaxed);
+    last_round_trip_ns.store(rtt, std::memory_order_relaxed);
     round_trip_us.add(static_cast<double>(rtt) * 1e-3);
   }
 
@@ -100,6 +101,7 @@ struct ClientNetwork::Impl {
   uint64_t last_echoed = 0;           // listener thread
   stats::LogHistogram round_trip_us;  // listener thread; read after the reader is gone
   std::atomic<uint64_t> round_trips{0};
+  std::atomic<int64_t> last_round_trip_ns{0};  // listener -> network thread (sent with commands)
   uint64_t client_id;
   std::atomic<bool> driving{false};  // listener: the last feedback was for our commands
   std::atomic<uint64_t> not_ours{0}, takeovers{0};
@@ -150,6 +152,8 @@ void ClientNetwork::network_thread() {
   msg.set_seat(options_.seat);
   msg.set_client_id(client_id_);
   msg.mutable_orientation()->set_w(1.0);  // the sphere tool's orientation does not matter yet
+  msg.set_injected_delay_s(netsim::round_trip_delay_s(options_.impairment));
+  msg.set_ownership_strength(options_.ownership_strength);
   servo::ToolCommand c, newest;
   uint64_t takeovers_logged = 0;
   const timespec poll{0, static_cast<long>(std::chrono::nanoseconds(kPollPeriod).count())};
@@ -166,6 +170,13 @@ void ClientNetwork::network_thread() {
       set(*msg.mutable_position(), newest.position);
       set(*msg.mutable_velocity(), newest.velocity);
       msg.set_buttons(newest.buttons);
+      msg.set_forces_seq(newest.forces_seq);
+      set(*msg.mutable_response_force(), newest.response);
+      set(*msg.mutable_mapped_force(), newest.mapped);
+      set(*msg.mutable_device_force(), newest.device);
+      set(*msg.mutable_device_force_variance(), newest.device_variance);
+      msg.set_round_trip_s(
+          static_cast<double>(impl_->last_round_trip_ns.load(std::memory_order_relaxed)) * 1e-9);
       const std::size_t i = newest.seq % kSendSlots;
       impl_->sent_ns[i].store(transport::monotonic_ns(), std::memory_order_relaxed);
       impl_->sent_seq[i].store(newest.seq, std::memory_order_release);

@@ -11,6 +11,9 @@
 //              commands (an instructor took the seat over: driver_client_id differs) is not
 //              handed over, so the servo loop's watchdog fades the force out until it is ours again
 //
+// Every command also carries, for observers (hvss-view), the servo loop's previous-tick forces, the
+// latest round trip, the injected delay and the ownership strength (wire.proto, ToolCommand).
+//
 // Round trip = receive time of the first Feedback echoing command seq s - the time the network
 // thread wrote command s (both CLOCK_MONOTONIC on this machine). It includes the wait for the
 // server's next step (up to one server period, 2 ms at 500 Hz), which is part of what a user

@@ -109,6 +109,12 @@ const TraceRow& ServoLoop::tick(std::int64_t now_ns) noexcept {
   command.position = arr(state.position);
   command.velocity = arr(state.velocity);
   command.buttons = state.buttons;
+  // row_ still holds the previous tick: its forces travel with this command.
+  command.forces_seq = row_.command_seq;
+  command.response = row_.response;
+  command.mapped = row_.mapped;
+  command.device = row_.device;
+  command.device_variance = arr(variance_.value());
   if (sink_ != nullptr && !state.fault) sink_->publish(command);
 
   feedback_fault_ = false;

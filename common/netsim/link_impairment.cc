@@ -79,4 +79,14 @@ std::string describe(const LinkImpairment& i) {
          "; outbound: " + (i.outbound ? describe(*i.outbound) : std::string("none"));
 }
 
+double round_trip_delay_s(const LinkImpairment& impairment) {
+  double s = 0;
+  for (const auto* line : {&impairment.inbound, &impairment.outbound}) {
+    if (!line->has_value() || (*line)->trace) continue;
+    s += (*line)->delay_s;
+    if ((*line)->jitter.distribution == Jitter::lognormal) s += (*line)->jitter.mean_s;
+  }
+  return s;
+}
+
 }  // namespace hvss::netsim

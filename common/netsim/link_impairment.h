@@ -42,4 +42,8 @@ std::string describe(const DelayLineConfig& config);
 // "inbound: <describe>; outbound: <describe>" (a direction left out says "none").
 std::string describe(const LinkImpairment& impairment);
 
+// Latency the impairment adds to one round trip on average: each direction's fixed delay, plus a
+// lognormal jitter's mean (it only ever adds; the other jitters have mean 0). A trace counts 0.
+double round_trip_delay_s(const LinkImpairment& impairment);
+
 }  // namespace hvss::netsim

@@ -103,6 +103,7 @@ class Server {
     next_keyframe_step_ =
         keyframe_hz_ > 0 ? std::max<uint64_t>(1, event_step(1, rate, keyframe_hz_)) : 0;
     summary_.mesh_error_bound_m = std::max(options.mesh_scale_m / 2, options.mesh_threshold_m);
+    injected_delay_s_ = netsim::round_trip_delay_s(options.impairment);
     const auto& model = sim.tissue().model;
     for (int b = 0; b < model.body_count(); ++b) {
       meshes_.push_back(
@@ -201,6 +202,12 @@ class Server {
     status_.set_state(state);
     for (const auto& m : meshes_) status_.add_objects(sim_.tissue().model.body_name(m.body));
     status_.set_server_step(live_.steps.load(std::memory_order_relaxed));
+    status_.set_measured_rate_hz(report_.rate_hz);
+    status_.set_overruns(live_.overruns.load(std::memory_order_relaxed));
+    status_.set_step_us_mean(report_.step_us_mean);
+    status_.set_step_us_max(report_.step_us_max);
+    status_.set_injected_delay_s(injected_delay_s_);
+    status_.set_mesh_rate_hz(mesh_hz_);
     if (status_writer_.write(0, ++status_seq_, status_) != transport::WriteStatus::kOk) {
       spdlog::warn("SessionStatus write failed");
     }
@@ -237,12 +244,15 @@ class Server {
         if (!seats.empty()) seats += ',';
         seats += std::to_string(i);
       }
+      report_.rate_hz = static_cast<double>(n) / (static_cast<double>(t - last) * 1e-9);
+      report_.step_us_mean =
+          n ? static_cast<double>(sum - last_sum) * 1e-3 / static_cast<double>(n) : 0.0;
+      report_.step_us_max = static_cast<double>(max_ns) * 1e-3;
       spdlog::info(
           "step {}: {:.1f} Hz, step mean {:.0f} us max {:.0f} us, overruns {}, seats connected "
           "[{}] (seat 0 command seq {})",
-          steps, static_cast<double>(n) / (static_cast<double>(t - last) * 1e-9),
-          n ? static_cast<double>(sum - last_sum) * 1e-3 / static_cast<double>(n) : 0.0,
-          static_cast<double>(max_ns) * 1e-3, live_.overruns.load(std::memory_order_relaxed), seats,
+          steps, report_.rate_hz, report_.step_us_mean, report_.step_us_max,
+          live_.overruns.load(std::memory_order_relaxed), seats,
           live_.last_command_seq.load(std::memory_order_relaxed));
       write_status(v1::SESSION_RUNNING);
       last = t;
@@ -439,6 +449,11 @@ class Server {
   transport::Writer<v1::MeshDelta> delta_writer_;
   v1::SessionStatus status_;
   uint64_t status_seq_ = 0;
+  // The last second's figures (main thread), carried by SessionStatus.
+  struct {
+    double rate_hz = 0, step_us_mean = 0, step_us_max = 0;
+  } report_;
+  double injected_delay_s_ = 0;  // per round trip, from options.impairment
   int64_t period_ns_ = 0;
   double mesh_hz_ = 0, keyframe_hz_ = 0;
   uint64_t next_mesh_step_ = 0, next_keyframe_step_ = 0;  // 0: that stream is off
