@@ -16,6 +16,8 @@ packages=(
   python3-matplotlib                             # charts in docs/ (bench/plots)
   iproute2                                       # network namespaces in the tests
   openssl                                        # test PKI for DDS Security (deploy/security)
+  libwebsockets-dev libjs-three                  # hvss-view: HTTP + WebSocket, three.js (page)
+  chromium                                       # hvss-view's browser tests (headless)
 )
 
 missing=()

@@ -2,8 +2,15 @@
 # observer's mesh receiver and scene topology; HTTP + WebSocket is libwebsockets (Debian's
 # libwebsockets-dev, a C library: nothing header-heavy to compile); the page is client/view/page
 # with Debian's three.js (libjs-three), both read at start-up.
+# Optional: a build without libwebsockets (the server's container image) leaves hvss-view and its
+# tests out.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(LWS REQUIRED IMPORTED_TARGET libwebsockets>=4.1)
+pkg_check_modules(LWS IMPORTED_TARGET libwebsockets>=4.1)
+if(NOT LWS_FOUND)
+  message(STATUS "hvss-view: libwebsockets >= 4.1 not found (deploy/setup.sh installs "
+                 "libwebsockets-dev): not built")
+  return()
+endif()
 
 add_library(hvss_view STATIC
   page_assets.cc
