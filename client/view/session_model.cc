@@ -247,6 +247,7 @@ bool SessionModel::hello(Cursor& cursor, std::string& out) const {
   if (cursor.generation == generation_) return false;
   cursor.generation = generation_;
   cursor.mesh_version.assign(objects_.size(), 0);
+  cursor.mesh_step.assign(objects_.size(), 0);
   cursor.raw_next.clear();
   cursor.client_next.clear();
   out = fmt::format(
@@ -267,14 +268,16 @@ bool SessionModel::mesh(Cursor& cursor, std::vector<unsigned char>& out, uint64_
   step = 0;
   for (std::size_t k = 0; k < objects_.size(); ++k) {
     const Object& o = objects_[k];
-    if (!o.wire_id || o.version <= cursor.mesh_version[k]) continue;
+    if (!o.wire_id) continue;
     const client::ReceivedMesh* m = receiver_.mesh(*o.wire_id);
     if (!m || !m->in_sync) continue;  // the page keeps what it has until the next keyframe
+    if (o.version <= cursor.mesh_version[k] && m->step == cursor.mesh_step[k]) continue;
     std::vector<uint32_t> changed;
     for (uint32_t i = 0; i < o.vertex_version.size(); ++i) {
       if (o.vertex_version[i] > cursor.mesh_version[k]) changed.push_back(i);
     }
     cursor.mesh_version[k] = o.version;
+    cursor.mesh_step[k] = m->step;
     append_raw(out, static_cast<uint32_t>(k));
     append_raw(out, static_cast<uint32_t>(changed.size()));
     append_raw(out, static_cast<double>(m->step));
@@ -295,11 +298,12 @@ bool SessionModel::mesh(Cursor& cursor, std::vector<unsigned char>& out, uint64_
   return true;
 }
 
-void SessionModel::state(Cursor& cursor, int64_t now_ns, const ViewerFigures& viewer,
+void SessionModel::state(Cursor& cursor, int64_t now_ns, uint64_t seq, const ViewerFigures& viewer,
                          std::string& out) const {
   auto it = std::back_inserter(out);
-  fmt::format_to(it, R"({{"type":"state","generation":{},"t":{:.6f},"session":{{"state":"{}",)",
-                 generation_, seconds(now_ns), session_state(now_ns));
+  fmt::format_to(it,
+                 R"({{"type":"state","n":{},"generation":{},"t":{:.6f},"session":{{"state":"{}",)",
+                 seq, generation_, seconds(now_ns), session_state(now_ns));
   fmt::format_to(it, R"("error":{},"since_server_s":{:.3f})", quoted(topology_error_),
                  last_server_ns_ ? static_cast<double>(now_ns - last_server_ns_) * 1e-9 : -1.0);
   if (status_) {

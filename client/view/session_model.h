@@ -13,11 +13,12 @@
 //    on the session (its steps start again) resets what the page shows;
 //  * mesh (binary, little endian): per object, the vertices that changed since the connection's
 //    last mesh message, as absolute float32 positions, so one message stands for any number of
-//    deltas. Header: u32 type = 1, u32 blocks, f64 step; each block: u32 object (index in hello),
-//    u32 count, f64 step, u32 index[count], f32 xyz[3 * count];
-//  * state (JSON text): the session panel, the seats (pose, forces, driver, round trip) and the
-//    force samples the connection has not had yet, at most kMaxSamplesPerMessage per series (older
-//    ones are skipped: the page's plot shows fewer points, the viewer holds nothing back).
+//    deltas (an object whose step advanced with no vertex changed has a block of none). Header: u32
+//    type = 1, u32 blocks, f64 step; each block: u32 object (index in hello), u32 count, f64 step,
+//    u32 index[count], f32 xyz[3 * count];
+//  * state (JSON text, numbered): the session panel, the seats (pose, forces, driver, round trip)
+//    and the force samples the connection has not had yet, at most kMaxSamplesPerMessage per series
+//    (older ones are skipped: the page's plot shows fewer points, the viewer holds nothing back).
 // Vertex changes are tracked by a version per vertex (the object's change counter when the vertex
 // last moved), so building a mesh message is one pass over the object's vertices.
 
@@ -52,7 +53,8 @@ struct SessionModelOptions {
 // What one connection already has (owned by the web server, one per connection).
 struct Cursor {
   uint64_t generation = 0;             // 0: no hello yet
-  std::vector<uint64_t> mesh_version;  // per topology object
+  std::vector<uint64_t> mesh_version;  // per topology object: the version it has
+  std::vector<uint64_t> mesh_step;     // per topology object: the step it has
   std::vector<uint64_t> raw_next;      // per seat: next raw-force sample to send
   std::vector<uint64_t> client_next;   // per seat: next client-force sample
 };
@@ -81,7 +83,9 @@ class SessionModel {
   // Appends the message to `out` (the caller may have put headroom in front); its step is the
   // newest step in it, what the page acknowledges.
   bool mesh(Cursor& cursor, std::vector<unsigned char>& out, uint64_t& step) const;
-  void state(Cursor& cursor, int64_t now_ns, const ViewerFigures& viewer, std::string& out) const;
+  // `seq` numbers the connection's state messages: the page echoes it ({"seen": seq}).
+  void state(Cursor& cursor, int64_t now_ns, uint64_t seq, const ViewerFigures& viewer,
+             std::string& out) const;
 
   // When the server ended `step` (its Feedback's server_time_ns), if still known: the start of the
   // step -> page latency (same host only: CLOCK_MONOTONIC of one machine).

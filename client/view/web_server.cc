@@ -49,6 +49,8 @@ struct Connection {
   uint64_t mesh_step = 0;
   int64_t mesh_sent_ns = 0;
   int64_t last_state_ns = 0;
+  uint64_t state_seq = 0;  // state messages sent
+  bool state_in_flight = false;
   std::string rx;  // a message arriving in fragments
 };
 
@@ -142,6 +144,7 @@ struct WebServer::Impl {
         lws_callback_on_writable(wsi);
         return 0;
       case LWS_CALLBACK_CLOSED:
+        spdlog::debug("viewer socket closed");
         self->connections.erase(wsi);
         return 0;
       case LWS_CALLBACK_SERVER_WRITEABLE:
@@ -193,6 +196,10 @@ struct WebServer::Impl {
         !add("cache-control:", "no-store") || !add("x-content-type-options:", "nosniff") ||
         !add("referrer-policy:", "no-referrer") ||
         !add("content-security-policy:", kSecurityPolicy) ||
+        // Cross-origin isolated: the page's performance.now() then resolves microseconds, which
+        // its per-update work figure needs (every resource is this server's own).
+        !add("cross-origin-opener-policy:", "same-origin") ||
+        !add("cross-origin-embedder-policy:", "require-corp") ||
         (set_cookie && !add("set-cookie:", cookie)) ||
         lws_finalize_write_http_header(wsi, start, &p, end))
       return 1;
@@ -279,7 +286,8 @@ struct WebServer::Impl {
     return -1;
   }
 
-  // The page sends only {"ack": step} after applying a mesh message.
+  // The page sends only {"ack": step} after applying a mesh message and {"seen": n} after
+  // handling state message n.
   int on_receive(lws* wsi, const void* in, size_t len) {
     const auto it = connections.find(wsi);
     if (it == connections.end()) return -1;
@@ -289,8 +297,16 @@ struct WebServer::Impl {
     if (!lws_is_final_fragment(wsi) || lws_remaining_packet_payload(wsi) > 0) return 0;
     const auto j = nlohmann::json::parse(c.rx, nullptr, false);
     c.rx.clear();
-    if (!j.is_object() || j.size() != 1 || !j.contains("ack") || !j["ack"].is_number_unsigned())
-      return close_malformed(wsi);
+    if (!j.is_object() || j.size() != 1) return close_malformed(wsi);
+    if (const auto seen = j.find("seen"); seen != j.end()) {
+      if (!seen->is_number_unsigned()) return close_malformed(wsi);
+      if (c.state_in_flight && seen->get<uint64_t>() == c.state_seq) {
+        c.state_in_flight = false;
+        lws_callback_on_writable(wsi);
+      }
+      return 0;
+    }
+    if (!j.contains("ack") || !j["ack"].is_number_unsigned()) return close_malformed(wsi);
     const auto step = j["ack"].get<uint64_t>();
     ++stats.acks;
     if (c.mesh_in_flight && step == c.mesh_step) {
@@ -313,6 +329,10 @@ struct WebServer::Impl {
       c.mesh_in_flight = false;
       ++stats.ack_timeouts;
     }
+    if (c.state_in_flight && now - c.last_state_ns > ack_timeout_ns) {
+      c.state_in_flight = false;
+      ++stats.ack_timeouts;
+    }
     enum class Kind { kNone, kHello, kMesh, kState } kind = Kind::kNone;
     c.buf.assign(LWS_PRE, 0);
     std::string text;
@@ -324,17 +344,19 @@ struct WebServer::Impl {
         kind = Kind::kHello;
       } else if (!c.mesh_in_flight && m.mesh(c.cursor, c.buf, step)) {
         kind = Kind::kMesh;
-      } else if (now - c.last_state_ns >= state_period_ns) {
-        m.state(c.cursor, now, figures, text);
+      } else if (!c.state_in_flight && now - c.last_state_ns >= state_period_ns) {
+        m.state(c.cursor, now, c.state_seq + 1, figures, text);
         kind = Kind::kState;
       }
     });
     if (kind == Kind::kNone) return 0;
     if (kind != Kind::kMesh) c.buf.insert(c.buf.end(), text.begin(), text.end());
     const std::size_t n = c.buf.size() - LWS_PRE;
-    if (lws_write(wsi, c.buf.data() + LWS_PRE, n,
-                  kind == Kind::kMesh ? LWS_WRITE_BINARY : LWS_WRITE_TEXT) < static_cast<int>(n))
-      return -1;
+    const int written = lws_write(wsi, c.buf.data() + LWS_PRE, n,
+                                  kind == Kind::kMesh ? LWS_WRITE_BINARY : LWS_WRITE_TEXT);
+    spdlog::debug("viewer socket: message kind {} of {} bytes, written {}", static_cast<int>(kind),
+                  n, written);
+    if (written < static_cast<int>(n)) return -1;
     stats.bytes_sent += n;
     switch (kind) {
       case Kind::kHello:
@@ -349,6 +371,8 @@ struct WebServer::Impl {
       case Kind::kState:
         ++stats.state_messages;
         c.last_state_ns = now;
+        ++c.state_seq;
+        c.state_in_flight = true;
         break;
       case Kind::kNone:
         break;

@@ -10,10 +10,12 @@
 //
 // Per connection, what is sent is decided when the socket can take more (latest-state
 // coalescing, session_model.h): at most one mesh message in flight until the page acknowledges
-// it ({"ack": step}), one state message per 1 / state_rate_hz, and nothing queued beyond the one
-// message being written. A page that takes longer gets fewer, larger mesh messages. Anything
-// else a page sends (not text, not that JSON, longer than 256 bytes) closes its socket alone
-// (close code 1008).
+// it ({"ack": step}), at most one state message in flight until the page says it handled it
+// ({"seen": n}) and at most one per 1 / state_rate_hz, and nothing queued beyond the one message
+// being written. A browser reads a socket eagerly into its own queue, so only the page's answers
+// (not the socket's back-pressure) can tell the viewer that the page keeps up. A page that takes
+// longer gets fewer, larger mesh messages. Anything else a page sends (not text, not that JSON,
+// longer than 256 bytes) closes its socket alone (close code 1008).
 //
 // The feed's listener threads wake the service thread through Wakeup after every mesh update;
 // a timer at the state rate covers the rest.
@@ -39,7 +41,7 @@ struct WebServerOptions {
   std::string token;  // empty: none (loopback only)
   double state_rate_hz = 30;
   std::size_t max_connections = 64;
-  double ack_timeout_s = 2.0;  // a mesh message not acknowledged by then no longer holds the next
+  double ack_timeout_s = 2.0;     // a message not acknowledged by then no longer holds the next
   double report_period_s = 10.0;  // the status log line
 };
 

@@ -44,10 +44,12 @@ class Child {
         const std::filesystem::path& log, const std::vector<std::string>& env = {})
       : Child(command(program, args), log, env) {}
 
-  // Any command: argv[0] is the executable's path (e.g. /usr/sbin/ip netns exec NS ...).
+  // Any command: argv[0] is the executable's path (e.g. /usr/sbin/ip netns exec NS ...). With
+  // own_group the child leads a process group of its own, and the whole group is killed at the
+  // end (a browser and the processes it forks).
   Child(std::vector<std::string> argv_s, const std::filesystem::path& log,
-        const std::vector<std::string>& env = {})
-      : log_(log) {
+        const std::vector<std::string>& env = {}, bool own_group = false)
+      : log_(log), own_group_(own_group) {
     std::vector<std::string> env_s;
     for (char** e = environ; *e; ++e) {
       const std::string entry(*e);
@@ -68,16 +70,18 @@ class Child {
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), envp.data());
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    if (own_group) {
+      posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+      posix_spawnattr_setpgroup(&attr, 0);
+    }
+    const int rc = posix_spawn(&pid_, argv[0], &actions, &attr, argv.data(), envp.data());
+    posix_spawnattr_destroy(&attr);
     posix_spawn_file_actions_destroy(&actions);
     if (rc != 0) pid_ = -1;
   }
-  ~Child() {
-    if (pid_ > 0 && !status_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
+  ~Child() { kill_now(); }
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
 
@@ -90,6 +94,20 @@ class Child {
   }
 
   bool started() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
+
+  // SIGKILL (to the group with own_group: even after the leader ended) and reap. Idempotent.
+  void kill_now() {
+    if (pid_ > 0 && own_group_ && !group_killed_) {
+      kill(-pid_, SIGKILL);
+      group_killed_ = true;
+    }
+    if (pid_ > 0 && !status_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+      status_ = -SIGKILL;
+    }
+  }
   void signal(int sig) const {
     if (pid_ > 0 && !status_) kill(pid_, sig);
   }
@@ -113,6 +131,7 @@ class Child {
 
  private:
   std::filesystem::path log_;
+  bool own_group_ = false, group_killed_ = false;
   pid_t pid_ = -1;
   std::optional<int> status_;
 };

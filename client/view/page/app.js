@@ -2,7 +2,8 @@
 // (client/view/session_model.h):
 //   hello  JSON: topology (surface triangles, rest positions), tool radius, generation
 //   mesh   binary: changed vertices as absolute float32 positions; acknowledged with {"ack": step}
-//   state  JSON: session panel, seats (pose, forces, driver), new force samples
+//   state  JSON: session panel, seats (pose, forces, driver), new force samples; answered with
+//          {"seen": n} once handled (the viewer sends the next one only then)
 // window.hvss.stats says what the page shows (frames drawn, last server step shown, vertices per
 // object, per-seat force) and the median of its own work per mesh message (apply, buffers,
 // colours, normals), for tests and users.
@@ -59,6 +60,9 @@
     },
   };
   window.hvss = hvss;
+  // Script errors, for tests and users (the console may not be at hand).
+  hvss.errors = [];
+  window.addEventListener('error', (e) => hvss.errors.push(String(e.message)));
 
   function median(values) {
     if (values.length === 0) return null;
@@ -470,6 +474,7 @@
         }
       } else if (m.type === 'state') {
         applyState(m);
+        send({ seen: m.n });
       }
     };
   }
