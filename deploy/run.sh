@@ -9,11 +9,19 @@
 #                                     round trip)
 #   out/client.csv                    one row per servo tick
 # Extra arguments go to hvss-server (e.g. --deformation contact_surface).
+#
+# HVSS_VIEW=1 ./deploy/run.sh watches it live instead (docs/VIEW.md): hvss-view serves the page,
+# the script prints its URL, and the session stays up (the client repeats the press path) until
+# Ctrl-C. HVSS_VIEW_LISTEN (default 127.0.0.1:8080) and HVSS_VIEW_TOKEN (needed off loopback) go
+# to hvss-view; its log is out/view.log.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./deploy/setup.sh
 cmake --preset default
-cmake --build --preset default --target hvss-server hvss-client
+view=${HVSS_VIEW:-0}
+targets=(hvss-server hvss-client)
+[[ $view == 1 ]] && targets+=(hvss-view)
+cmake --build --preset default --target "${targets[@]}"
 mkdir -p out
 
 # Loopback only: never let a CYCLONEDDS_URI from the caller's environment pick another network.
@@ -21,6 +29,43 @@ unset CYCLONEDDS_URI
 domain=${HVSS_DOMAIN:-$((100 + $$ % 100))}
 session="run-$$"
 scene=scenes/kidney_tumor.pbtxt
+
+if [[ $view == 1 ]]; then
+  view_args=(--listen "${HVSS_VIEW_LISTEN:-127.0.0.1:8080}")
+  [[ -n ${HVSS_VIEW_TOKEN:-} ]] && view_args+=(--token "$HVSS_VIEW_TOKEN")
+  ./build/bin/hvss-view --scene "$scene" --domain "$domain" --session "$session" "${view_args[@]}" \
+    >out/view.log 2>&1 &
+  view_pid=$!
+  ./build/bin/hvss-server --scene "$scene" --domain "$domain" --session "$session" --duration 0 \
+    --summary-json out/server.json "$@" >out/server.log 2>&1 &
+  server_pid=$!
+  ./build/bin/hvss-client --device sim --server --scene "$scene" --domain "$domain" \
+    --session "$session" --duration 86400 --repeat --summary-json out/client.json \
+    >out/client.log 2>&1 &
+  client_pid=$!
+  # Ctrl-C: the client first (its tool leaves), then the server (final mesh), then the viewer.
+  stop_all() {
+    kill -TERM "$client_pid" 2>/dev/null || true
+    wait "$client_pid" 2>/dev/null || true
+    kill -TERM "$server_pid" 2>/dev/null || true
+    wait "$server_pid" 2>/dev/null || true
+    kill -TERM "$view_pid" 2>/dev/null || true
+    wait "$view_pid" 2>/dev/null || true
+  }
+  trap stop_all EXIT
+  trap 'exit 0' INT TERM
+  url=
+  for _ in $(seq 100); do
+    url=$(grep -o 'open http[^ ]*' out/view.log 2>/dev/null | head -n 1 | cut -d' ' -f2) || true
+    [[ -n $url ]] && break
+    kill -0 "$view_pid" 2>/dev/null || { cat out/view.log >&2; exit 1; }
+    sleep 0.1
+  done
+  echo "domain $domain, session $session: watch it at $url"
+  echo "(the client repeats the press path; Ctrl-C ends the session; logs in out/)"
+  wait "$server_pid"
+  exit 0
+fi
 
 ./build/bin/hvss-server --scene "$scene" --domain "$domain" --session "$session" --duration 8 \
   --summary-json out/server.json "$@" >out/server.log 2>&1 &
