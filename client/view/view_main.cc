@@ -6,6 +6,8 @@
 //   --listen HOST:PORT             default 127.0.0.1:8080; off loopback --token is required
 //   --token T                      every page, file and socket request must carry it
 //   --duration S                   when to end (0: at SIGINT/SIGTERM)
+//   --nice N                       its CPU priority below the session's (default 10): on a
+//                                  machine it shares with the server, the server comes first
 //   --summary-json FILE            the viewer's figures at the end
 // Exit codes: 0 done, 1 error (said why), 2 bad command line.
 
@@ -54,6 +56,7 @@ int main(int argc, char** argv) {
   std::string summary_file, log_level = "info";
   double duration_s = 0, state_rate_hz = 30, colour_max_mm = 5;
   std::size_t max_viewers = 64;
+  int nice_level = 10;
   app.add_option("--domain", domain, "DDS domain id")->capture_default_str();
   app.add_option("--session", session, "Session name (the DDS partition)")->capture_default_str();
   app.add_option("--security", security_dir,
@@ -86,6 +89,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--three-dir", three_dir, "Debian's three.js (libjs-three)")
       ->capture_default_str();
+  app.add_option("--nice", nice_level,
+                 "Run this much below normal CPU priority (0-19; the server and clients come first)")
+      ->check(CLI::Range(0, 19))
+      ->capture_default_str();
   app.add_option("--summary-json", summary_file, "Write the viewer's figures at the end");
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
@@ -112,6 +119,9 @@ int main(int argc, char** argv) {
     return hvss::cli::kUsageError;
   }
 
+  // Before any thread exists: every thread (DDS's, libwebsockets') inherits the priority.
+  if (nice_level > 0 && setpriority(PRIO_PROCESS, 0, nice_level) != 0)
+    spdlog::warn("hvss-view: cannot lower its priority (--nice {})", nice_level);
   std::atomic<bool> stop{false};
   const hvss::cli::SignalStop signal_stop(stop);  // first: before any DDS or lws thread exists
 
