@@ -276,9 +276,14 @@ def page_phase(args, scene, out):
             raise RuntimeError("the page got no meshes")
         time.sleep(args.page_seconds)
         if args.screenshot:
-            page.wait("hvss.stats.force[0] && Math.hypot(...hvss.stats.force[0]) > 0.4", 30)
+            # While the tool presses: freeze the page (it renders its newest state once), give
+            # the compositor time to show that frame, capture, resume.
+            page.wait("hvss.stats.force[0] && Math.hypot(...hvss.stats.force[0]) > 0.5", 60)
+            page.evaluate("hvss.pause(true)")
+            time.sleep(3)
             shot = page.call("Page.captureScreenshot", format="png")
             Path(args.screenshot).write_bytes(base64.b64decode(shot["data"]))
+            page.evaluate("hvss.pause(false)")
         figures = page.evaluate(
             "({work_ms_median: hvss.stats.meshWorkMedianMs, work_samples: "
             "hvss.stats.meshWorkSamples, mesh_updates: hvss.stats.meshUpdates, frames: "

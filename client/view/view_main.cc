@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
   std::string session = "hvss", scene_file, listen = "127.0.0.1:8080", token, security_dir;
   std::string page_dir = HVSS_VIEW_PAGE_DIR, three_dir = "/usr/share/javascript/three";
   std::string summary_file, log_level = "info";
-  double duration_s = 0, state_rate_hz = 30, colour_max_mm = 5;
+  double duration_s = 0, state_rate_hz = 30, colour_max_mm = 3;
   std::size_t max_viewers = 64;
   int nice_level = 10;
   app.add_option("--domain", domain, "DDS domain id")->capture_default_str();

@@ -51,9 +51,15 @@
       if (!t || !t.mesh.visible) return null;
       return project(t.mesh.position, toolRadius);
     },
+    // The 3-D view as a PNG data URL: rendered now, or the frozen frame while paused.
     screenshot() {
-      render();
+      if (!paused) render();
       return renderer.domElement.toDataURL('image/png');
+    },
+    // Freezes what is shown (view, panel, plots) while data keeps arriving; false resumes.
+    pause(on) {
+      setPaused(on);
+      return paused;
     },
     banner() {
       return { visible: !bannerEl.classList.contains('hidden'), text: bannerEl.textContent };
@@ -97,11 +103,15 @@
   let framed = false;
   let generation = 0;
   let shownStep = 0;
+  let paused = false;
 
+  // The scene is centred in the part of the window the panel leaves free (a view offset).
   function resize() {
     const w = window.innerWidth, h = window.innerHeight;
+    const panel = Math.min(document.getElementById('panel').offsetWidth, w / 2);
     renderer.setSize(w, h, false);
     camera.aspect = w / Math.max(1, h);
+    camera.setViewOffset(w + panel, h, panel, 0, w, h);
     camera.updateProjectionMatrix();
     dirty = true;
   }
@@ -172,7 +182,7 @@
     if (!framed && !box.isEmpty()) {
       const centre = box.getCenter(new THREE.Vector3());
       const size = box.getSize(new THREE.Vector3()).length();
-      camera.position.copy(centre).add(new THREE.Vector3(0.55, -1.0, 0.75).multiplyScalar(size));
+      camera.position.copy(centre).add(new THREE.Vector3(0.3, -0.75, 0.6).multiplyScalar(size));
       camera.near = size * 0.01;
       camera.far = size * 20;
       camera.updateProjectionMatrix();
@@ -288,6 +298,7 @@
       plotSamples(s);
     }
     dirty = true;
+    if (paused) return;
     updatePanel(m);
     updateBanner();
   }
@@ -488,11 +499,27 @@
 
   function frame() {
     requestAnimationFrame(frame);
+    if (paused) return;
     if (latestState) drawPlots(latestState.t);
     if (!dirty) return;
     dirty = false;
     render();
   }
+
+  const pauseButton = document.getElementById('pause');
+  function setPaused(on) {
+    if (on && !paused && latestState) {
+      // Show the newest state once, then hold it.
+      updatePanel(latestState);
+      updateBanner();
+      drawPlots(latestState.t);
+      render();
+    }
+    paused = !!on;
+    pauseButton.textContent = paused ? 'Resume' : 'Pause';
+    dirty = true;
+  }
+  pauseButton.addEventListener('click', () => setPaused(!paused));
 
   document.getElementById('screenshot').addEventListener('click', () => {
     const a = document.createElement('a');
