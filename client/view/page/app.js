@@ -196,8 +196,11 @@
   function tool(seat) {
     if (tools[seat]) return tools[seat];
     const c = SEAT_COLOURS[seat % SEAT_COLOURS.length];
+    // Translucent: the dent it makes in the tissue stays visible under it.
     const mesh = new THREE.Mesh(new THREE.SphereBufferGeometry(toolRadius, 32, 16),
-      new THREE.MeshPhongMaterial({ color: c, shininess: 60 }));
+      new THREE.MeshPhongMaterial({ color: c, shininess: 60, transparent: true, opacity: 0.55,
+        depthWrite: false }));
+    mesh.renderOrder = 1;
     mesh.visible = false;
     const arrow = new THREE.ArrowHelper(new THREE.Vector3(0, 0, 1), new THREE.Vector3(), 0.01, c);
     arrow.visible = false;
