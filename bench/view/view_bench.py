@@ -356,6 +356,7 @@ def main():
     ap.add_argument("--domain", type=int, default=150 + os.getpid() % 50)
     ap.add_argument("--screenshot", help="save a screenshot of the page while the tool presses")
     ap.add_argument("--skip-page", action="store_true")
+    ap.add_argument("--skip-load", action="store_true")
     args = ap.parse_args()
     root = Path(__file__).resolve().parents[2]
     scene = str(root / "scenes" / "kidney_tumor.pbtxt")
@@ -366,8 +367,9 @@ def main():
     if not args.skip_page:
         (out / "page").mkdir(exist_ok=True)
         report["page"] = page_phase(args, scene, out / "page")
-    (out / "load").mkdir(exist_ok=True)
-    report["load"] = load_phase(args, scene, out / "load")
+    if not args.skip_load:
+        (out / "load").mkdir(exist_ok=True)
+        report["load"] = load_phase(args, scene, out / "load")
     report["load_average_after"] = os.getloadavg()
     (out / "view_bench.json").write_text(json.dumps(report, indent=2))
     if "page" in report:
@@ -376,6 +378,9 @@ def main():
               f"{p['work_samples']} of {p['mesh_updates']} mesh messages (floor 2 ms); "
               f"server step -> page median {p['viewer']['latency_ms']['median']:.1f} ms "
               f"(p99 {p['viewer']['latency_ms']['p99']:.1f}, floor 50 ms)")
+    if "load" not in report:
+        print(f"report: {out / 'view_bench.json'}")
+        return
     ld = report["load"]
     a, b = ld["none"], ld["scripted"]
     change = 100 * (b["rate_hz_mean"] - a["rate_hz_mean"]) / a["rate_hz_mean"] if a["rate_hz_mean"] else 0
