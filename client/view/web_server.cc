@@ -113,8 +113,7 @@ struct WebServer::Impl {
     lws_vhost* vhost = lws_get_vhost_by_name(context, "hvss-view");
     listen_port = vhost ? static_cast<uint16_t>(lws_get_vhost_listen_port(vhost)) : o.listen.port;
     timer.impl = this;
-    started_ns = transport::monotonic_ns();
-    last_report_ns = started_ns;
+    last_report_ns = transport::monotonic_ns();
     wakeup.attach(context);
   }
 
@@ -432,7 +431,7 @@ struct WebServer::Impl {
   lws_context* context = nullptr;
   uint16_t listen_port = 0;
   int64_t state_period_ns = 0, ack_timeout_ns = 0;
-  int64_t started_ns = 0, last_report_ns = 0;
+  int64_t last_report_ns = 0;
   Timer timer;
   std::map<lws*, Connection> connections;
   std::map<lws*, Transfer> transfers;
