@@ -45,7 +45,7 @@ target_link_libraries(hvss_client_network PUBLIC hvss_client hvss_transport Thre
 add_executable(hvss-client app/main.cc)
 # hvss_loop: the press_tumour path of a scene file (server/loop/press_path.h) for --server runs.
 target_link_libraries(hvss-client PRIVATE hvss_client hvss_client_network hvss_loop hvss_cli
-                      nlohmann_json::nlohmann_json)
+                      hvss_realtime nlohmann_json::nlohmann_json)
 
 # hvss-observe (issue #7): follows a session with no device; ParaView series and PNG snapshots.
 add_library(hvss_observe STATIC

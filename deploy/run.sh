@@ -8,6 +8,10 @@
 #   out/client.json, out/client.log   client summary (device force, Eq. 2 variance, servo timing,
 #                                     round trip)
 #   out/client.csv                    one row per servo tick
+# Both loop threads ask for SCHED_FIFO (server 40, client 80) with memory locked; where the
+# process may not, each log says why and the loop runs as a normal thread
+# (docs/PERFORMANCE.md#real-time-loops). HVSS_CLIENT_ARGS adds options to hvss-client (e.g.
+# "--rt-priority 0" for a run without real-time scheduling).
 # Extra arguments go to hvss-server (e.g. --deformation contact_surface).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,7 +34,7 @@ trap 'kill "$server_pid" 2>/dev/null || true' EXIT
 client_rc=0
 ./build/bin/hvss-client --device sim --server --scene "$scene" --domain "$domain" \
   --session "$session" --duration 6 --trace out/client.csv --summary-json out/client.json \
-  >out/client.log 2>&1 || client_rc=$?
+  ${HVSS_CLIENT_ARGS:-} >out/client.log 2>&1 || client_rc=$?
 server_rc=0
 wait "$server_pid" || server_rc=$?
 trap - EXIT
@@ -57,6 +61,14 @@ print(f"client : {c['ticks']} ticks, tick work median {c['tick_work_us']['median
 print(f"force  : peak device force {c['peak_device_force_n']:.3f} N, "
       "Eq. 2 variance of the device force (x, y, z) " +
       ", ".join(f"{v:.3g}" for v in c['variance']) + " N^2")
+def rt(j):
+    r = j.get("realtime") or {}
+    if r.get("policy") == "SCHED_FIFO":
+        lock = "memory locked" if r.get("memory_locked") else "memory not locked"
+        cpu = f", CPU {r['cpu']}" if r.get("cpu") is not None else ""
+        return f"SCHED_FIFO {r['priority']} ({lock}{cpu})"
+    return "SCHED_OTHER" + (" (refused: see the log)" if r.get("refused") else "")
+print(f"rt     : server simulation thread {rt(s)}, client servo thread {rt(c)}")
 print(f"network: round trip median {rt.get('median', 0):.0f} us p99 {rt.get('p99', 0):.0f} us "
       f"({rt.get('count', 0)} samples), feedback {c['server']['feedback_received']} received")
 PY

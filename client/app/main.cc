@@ -15,6 +15,11 @@
 //                                     report the receiver's counts in the summary; --mesh-out
 //                                     writes the reconstruction at the end, after waiting up to
 //                                     --mesh-wait s for the server's final mesh step.
+//   --rt-priority N, --cpu N          the servo thread's SCHED_FIFO priority (default
+//                                     realtime::kServoPriority; 0: off) with memory locked, and
+//                                     its CPU (common/realtime/realtime.h); refused where the
+//                                     process may not, said once, and the loop runs as a normal
+//                                     thread. Never with --virtual-clock (that loop never sleeps).
 // Frames: with --server, device coordinates ARE scene coordinates (m); the scene's tool start
 // (25, 5, 32) mm lies inside the PHANToM Desktop's workspace. A device-to-scene transform (offset,
 // scale, rotation) is future work.
@@ -32,6 +37,7 @@
 #include "common/cli/json_file.h"
 #include "common/cli/signal_stop.h"
 #include "common/netsim/netsim_flags.h"
+#include "common/realtime/realtime.h"
 #include "common/transport/security_config.h"
 #include "server/loop/press_path.h"
 #include "server/scene/scene_loader.h"
@@ -160,6 +166,8 @@ int main(int argc, char** argv) {
                  "(docs/SECURITY.md)");
   hvss::netsim::NetsimFlags netsim_flags;
   hvss::netsim::add_netsim_flags(app, netsim_flags, {"both", "in", "out"});
+  hvss::realtime::Request realtime{.rttime = hvss::realtime::kServoRttime};
+  hvss::realtime::add_realtime_flags(app, realtime, hvss::realtime::kServoPriority, "servo thread");
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   if (!mesh_out.empty()) mesh = true;
@@ -284,7 +292,24 @@ int main(int argc, char** argv) {
     run_options.virtual_clock = virtual_clock;
     run_options.trace = trace ? &trace->ring() : nullptr;
     run_options.stop = &stop;
+    // The servo thread is this one. Every other thread (DDS, trace writer, signals) exists by
+    // now and stays normal; what the servo thread creates starts normal (SCHED_RESET_ON_FORK).
+    if (virtual_clock && realtime.priority > 0) {
+      spdlog::info("real-time: off with --virtual-clock (that loop never sleeps)");
+      realtime.priority = 0;
+    }
+    std::optional<hvss::realtime::ScopedRealtime> rt;
+    rt.emplace(realtime, "servo thread");
+    spdlog::log(rt->report().refused.empty() ? spdlog::level::info : spdlog::level::warn, "{}",
+                hvss::realtime::describe(rt->report()));
     const auto s = hvss::servo::run(loop, run_options);
+    const auto rt_report = rt->final_report();
+    rt.reset();  // back to a normal thread for the rest
+    if (rt_report.demoted)
+      spdlog::error(
+          "real-time (servo thread): demoted to SCHED_OTHER by RLIMIT_RTTIME (ran {} us without "
+          "blocking)",
+          rt_report.rttime.soft_us);
     if (trace) {  // drain, flush and close before reporting
       trace->close();
       if (!trace->error().empty()) spdlog::error("trace: {}", trace->error());
@@ -370,7 +395,8 @@ int main(int argc, char** argv) {
                              {"peak_device_force_n", s.peak_device_force_n},
                              {"variance", {s.variance.x(), s.variance.y(), s.variance.z()}},
                              {"dropped_trace_rows", s.dropped_trace_rows},
-                             {"rejected_feedback", loop.rejected_feedback()}});
+                             {"rejected_feedback", loop.rejected_feedback()},
+                             {"realtime", hvss::realtime::report_json(rt_report)}});
     }
     return 0;
   } catch (const std::exception& e) {

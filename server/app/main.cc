@@ -8,6 +8,7 @@
 #include "common/cli/command_line.h"
 #include "common/cli/json_file.h"
 #include "common/netsim/netsim_flags.h"
+#include "common/realtime/realtime.h"
 #include "common/transport/security_config.h"
 #include "server/deformation/make_deformation.h"
 #include "server/loop/offline_run.h"
@@ -116,7 +117,8 @@ int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& 
          {"guarded_steps", s.guarded_steps},
          {"force_limited_steps", s.force_limited_steps},
          {"dropped", s.dropped},
-         {"stopped_by_signal", s.stopped_by_signal}});
+         {"stopped_by_signal", s.stopped_by_signal},
+         {"realtime", hvss::realtime::report_json(s.realtime)}});
   }
   if (!final_mesh_file.empty()) {
     // Exact (double) positions at the step of each object's last mesh message, for checking a
@@ -183,6 +185,8 @@ int main(int argc, char** argv) {
                  "(docs/SECURITY.md)");
   hvss::netsim::NetsimFlags netsim_flags;
   hvss::netsim::add_netsim_flags(app, netsim_flags, {"both", "in", "out"});
+  hvss::realtime::add_realtime_flags(app, net.realtime, hvss::realtime::kSimulationPriority,
+                                     "networked simulation thread");
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   if (netsim_flags.given && (offline || describe_only)) {

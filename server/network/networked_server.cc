@@ -254,6 +254,10 @@ class Server {
   // Simulation thread: the only user of sim_, seat_table_, inbox_.newest(), feedback_writer_ and
   // delta_writer_ while it runs.
   void simulate(int64_t t0) {
+    // First, before this thread's loop: said once, in one line.
+    realtime::ScopedRealtime rt(options_.realtime, "simulation thread");
+    spdlog::log(rt.report().refused.empty() ? spdlog::level::info : spdlog::level::warn, "{}",
+                realtime::describe(rt.report()));
     ContactStiffnessSettings stiffness_settings;
     stiffness_settings.prior_n_per_m = scene_.methods().penalty_stiffness_n_per_m();
     std::vector<ContactStiffnessEstimator> stiffness(static_cast<std::size_t>(seats_),
@@ -339,6 +343,12 @@ class Server {
       summary_.schedule_elapsed_s = static_cast<double>(end - t0) * 1e-9;
     }
     summary_.period_s = static_cast<double>(period_ns_) * 1e-9;
+    summary_.realtime = rt.final_report();
+    if (summary_.realtime.demoted)
+      spdlog::error(
+          "real-time (simulation thread): demoted to SCHED_OTHER by RLIMIT_RTTIME (ran {} us "
+          "without blocking: the scene cannot keep its rate)",
+          summary_.realtime.rttime.soft_us);
   }
 
   // Simulation thread; a seat changes at most a few times a session, so logging here (spdlog is

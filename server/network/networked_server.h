@@ -11,8 +11,10 @@
 // Threads and hand-over (DESIGN.md, Data flow):
 //  * Cyclone's listener thread decodes ToolCommands into the Reader's latest-value slot; it does
 //    nothing else (no writes from listener callbacks);
-//  * the simulation thread wakes at absolute deadlines (clock_nanosleep TIMER_ABSTIME on
-//    CLOCK_MONOTONIC, fixed_rate_schedule.h), takes the newest pose of every seat (seat_inbox.h;
+//  * the simulation thread runs SCHED_FIFO (options.realtime, common/realtime/realtime.h; below
+//    the client's servo thread, refused and reported where the process may not), wakes at
+//    absolute deadlines (clock_nanosleep TIMER_ABSTIME on CLOCK_MONOTONIC,
+//    fixed_rate_schedule.h), takes the newest pose of every seat (seat_inbox.h;
 //    one seat per tool of the Simulation, a seat without a command within the lease has no tool
 //    in the scene: seat_table.h), steps, writes each present seat's Feedback (with the local
 //    contact model of feedback_model.h) and, every few steps, MeshDeltas. It is the only thread
@@ -24,6 +26,7 @@
 // included, is created), or they would kill the process instead of ending the run.
 
 #include "common/netsim/link_impairment.h"
+#include "common/realtime/realtime.h"
 #include "common/transport/dds_config.h"
 #include "hvss/v1/scene.pb.h"
 #include "server/loop/simulation.h"
@@ -46,6 +49,9 @@ struct NetworkedServerOptions {
   double mesh_threshold_m = 1e-5;     // smallest vertex change a delta sends
   transport::DdsConfigOptions dds;    // e.g. the --security fragment (security_config.h)
   netsim::LinkImpairment impairment;  // latency injection on every topic (issue #5); none
+  // The simulation thread's scheduling (hvss-server's --rt-priority defaults to
+  // realtime::kSimulationPriority; here 0, off); DDS and the status thread stay normal.
+  realtime::Request realtime{.rttime = realtime::kSimulationRttime};
 };
 
 // One object's exact positions (doubles, x0 y0 z0 x1 ...) at the step of its last mesh message.
@@ -97,6 +103,7 @@ struct NetworkedServerSummary {
   uint64_t guarded_steps = 0, force_limited_steps = 0;
   std::map<std::string, uint64_t> dropped;  // "ToolCommand" -> count, "ToolCommand.<reason>" ...
   bool stopped_by_signal = false;
+  realtime::Report realtime;  // what the simulation thread got (and whether it was demoted)
 };
 
 // Runs until options.duration_s has passed or one of `signals` arrives; seats 0 ..

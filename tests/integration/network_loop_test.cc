@@ -111,6 +111,20 @@ TEST_F(NetworkLoop, PoseReachesServerAndForceReachesClient) {
   // Loopback DDS plus the server step (which may run slower than real time on a loaded machine)
   // and the wait for it: a generous bound that still catches a stuck or mis-stamped echo.
   EXPECT_LT(c["round_trip_us"]["median"].get<double>(), 50'000) << c.dump();
+
+  // Both summaries report the scheduling their loop thread got (common/realtime/realtime.h):
+  // FIFO with the servo thread above the simulation thread, or SCHED_OTHER with the reason.
+  for (const auto* j : {&s, &c}) {
+    const auto& rt = (*j)["realtime"];
+    ASSERT_TRUE(rt.is_object()) << j->dump();
+    if (rt["policy"] == "SCHED_FIFO")
+      EXPECT_EQ(rt["priority"], rt["requested_priority"]) << rt.dump();
+    else
+      EXPECT_FALSE(rt["refused"].empty()) << rt.dump();
+    EXPECT_FALSE(rt["demoted"].get<bool>()) << rt.dump();
+  }
+  EXPECT_GT(c["realtime"]["requested_priority"].get<int>(),
+            s["realtime"]["requested_priority"].get<int>());
 }
 
 TEST_F(NetworkLoop, SigtermStopsBothCleanly) {

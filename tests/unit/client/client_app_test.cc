@@ -71,4 +71,47 @@ TEST_F(ClientApp, VirtualClockRunWritesSummaryAndTrace) {
   EXPECT_EQ(lines, 2001);  // header + one row per tick
 }
 
+// The servo thread's scheduling is reported either way: SCHED_FIFO where this process may
+// (root, CAP_SYS_NICE or an RLIMIT_RTPRIO), else SCHED_OTHER with the reason, said once in the
+// log; the loop keeps its ticks in both cases.
+TEST_F(ClientApp, RealClockRunReportsTheServoThreadsSchedulingEitherWay) {
+  const auto summary = dir / "summary.json";
+  ASSERT_EQ(run("--duration 0.3 --summary-json " + summary.string(), dir / "log"), 0)
+      << slurp(dir / "log");
+  const std::string log = slurp(dir / "log");
+  const auto first = log.find("real-time (servo thread): asked SCHED_FIFO 80");
+  ASSERT_NE(first, std::string::npos) << log;
+  EXPECT_EQ(log.find("real-time (servo thread)", first + 1), std::string::npos) << "said once";
+  const auto j = nlohmann::json::parse(slurp(summary));
+  EXPECT_EQ(j["ticks"], 300);
+  const auto& rt = j["realtime"];
+  ASSERT_TRUE(rt.is_object()) << j.dump();
+  EXPECT_EQ(rt["requested_priority"], 80);
+  if (rt["policy"] == "SCHED_FIFO") {
+    EXPECT_EQ(rt["priority"], 80);
+    EXPECT_GT(rt["rttime_us"]["soft"].get<double>(), 0);
+    EXPECT_NE(log.find("got SCHED_FIFO 80"), std::string::npos) << log;
+  } else {
+    EXPECT_EQ(rt["policy"], "SCHED_OTHER") << rt.dump();
+    EXPECT_FALSE(rt["refused"].empty()) << rt.dump();
+    EXPECT_NE(log.find("running as a normal thread"), std::string::npos) << log;
+  }
+}
+
+TEST_F(ClientApp, RtPriorityZeroAndTheVirtualClockRunNormal) {
+  const auto summary = dir / "summary.json";
+  ASSERT_EQ(run("--duration 0.1 --rt-priority 0 --summary-json " + summary.string(), dir / "log"),
+            0);
+  auto rt = nlohmann::json::parse(slurp(summary))["realtime"];
+  EXPECT_EQ(rt["policy"], "SCHED_OTHER");
+  EXPECT_EQ(rt["requested_priority"], 0);
+  EXPECT_FALSE(rt["memory_locked"].get<bool>());
+  ASSERT_EQ(run("--virtual-clock --duration 0.1 --summary-json " + summary.string(), dir / "log"),
+            0);
+  rt = nlohmann::json::parse(slurp(summary))["realtime"];
+  EXPECT_EQ(rt["policy"], "SCHED_OTHER");  // that loop never sleeps: never FIFO
+  EXPECT_NE(slurp(dir / "log").find("off with --virtual-clock"), std::string::npos);
+  EXPECT_EQ(run("--rt-priority 100", dir / "log"), 2);
+}
+
 }  // namespace
