@@ -56,6 +56,7 @@ def row(s, c):
         "server_overruns": s["overruns"],
         "server_overrun_pct": 100.0 * s["overruns"] / max(1, s["steps"]),
         "step_p99_us": s["step_us"]["p99"],
+        "step_cpu_p99_us": s["step_cpu_us"]["p99"],
         "client_policy": c["realtime"]["policy"],
         "server_policy": s["realtime"]["policy"],
     }
@@ -73,7 +74,8 @@ def main():
     domain = 100 + os.getpid() % 100
     modes = {"rt": [], "off": ["--rt-priority", "0"]}
     results = []
-    print("load  mode  client overruns  lateness p99/max us  server overruns  step p99 us  policy")
+    print("load  mode  client overruns  lateness p99/max us  server overruns  "
+          "step p99 wall/CPU us  policy")
     for load in args.load.split(","):
         for k in range(args.runs):
             for mode, rt_args in modes.items():
@@ -93,7 +95,7 @@ def main():
                       f"({r['client_overrun_pct']:.2f} %)  {r['lateness_p99_us']:7.0f} / "
                       f"{r['lateness_max_us']:6.0f}  {r['server_overruns']:4} / "
                       f"{r['server_steps']} ({r['server_overrun_pct']:.1f} %)  "
-                      f"{r['step_p99_us']:7.0f}  {r['server_policy']}/{r['client_policy']}",
+                      f"{r['step_p99_us']:6.0f} / {r['step_cpu_p99_us']:5.0f}  {r['server_policy']}/{r['client_policy']}",
                       flush=True)
     json.dump(results, open(out / "runs.json", "w"), indent=1)
     print("\nworst per load and mode (floors: client <= 0.1 %, p99 <= 100 us, server <= 1 %)")

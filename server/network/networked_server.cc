@@ -1,6 +1,7 @@
 #include "server/network/networked_server.h"
 
 #include "common/stats/log_histogram.h"
+#include "common/stats/thread_cpu_time.h"
 #include "common/transport/clock.h"
 #include "common/transport/mesh_codec.h"
 #include "common/transport/participant.h"
@@ -150,6 +151,9 @@ class Server {
     s.step_us_median = step_us_.quantile(0.5);
     s.step_us_p99 = step_us_.quantile(0.99);
     s.step_us_max = step_us_.max();
+    s.step_cpu_us_median = step_cpu_us_.quantile(0.5);
+    s.step_cpu_us_p99 = step_cpu_us_.quantile(0.99);
+    s.step_cpu_us_max = step_cpu_us_.max();
     s.commands_received = commands_.delivered();
     s.last_command_seq = live_.last_command_seq.load();
     for (int i = 0; i < seats_; ++i) {
@@ -275,6 +279,7 @@ class Server {
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
       }
       const int64_t begin = monotonic_ns();
+      const double cpu_begin = stats::thread_cpu_seconds();
       uint64_t connected = 0;
       for (int i = 0; i < seats_; ++i) {
         const SeatEvent event = seat_table_.update(i, inbox_.newest(i), begin);
@@ -331,6 +336,7 @@ class Server {
       const int64_t end = monotonic_ns();
       const auto ns = static_cast<uint64_t>(end - begin);
       step_us_.add(static_cast<double>(ns) * 1e-3);
+      step_cpu_us_.add((stats::thread_cpu_seconds() - cpu_begin) * 1e6);
       live_.step_ns_sum.fetch_add(ns, std::memory_order_relaxed);
       if (ns > live_.step_ns_max.load(std::memory_order_relaxed)) {
         live_.step_ns_max.store(ns, std::memory_order_relaxed);  // single writer: no CAS needed
@@ -455,8 +461,9 @@ class Server {
   uint64_t mesh_events_ = 1, keyframes_ = 1;              // index of the next event
   v1::MeshKeyframe keyframe_;  // reused: a keyframe's buffers are allocated once
   std::vector<MeshStream> meshes_;
-  stats::LogHistogram step_us_;     // the whole session, in fixed memory
-  NetworkedServerSummary summary_;  // sim thread while running, then the caller
+  stats::LogHistogram step_us_;      // the whole session, in fixed memory
+  stats::LogHistogram step_cpu_us_;  // the same steps in thread CPU time (wall - CPU: waiting)
+  NetworkedServerSummary summary_;   // sim thread while running, then the caller
   LiveCounters live_;
   std::atomic<bool> stop_{false};
 };

@@ -75,6 +75,9 @@ struct NetworkedServerSummary {
   double elapsed_s = 0;
   double rate_hz = 0;  // steps / elapsed wall time
   double step_us_median = 0, step_us_p99 = 0, step_us_max = 0;
+  // The same steps in the simulation thread's CPU time: wall minus CPU is time it was not
+  // running (preempted, or waiting in the kernel).
+  double step_cpu_us_median = 0, step_cpu_us_p99 = 0, step_cpu_us_max = 0;
   uint64_t overruns = 0;
   // The schedule's own accounting (fixed_rate_schedule.h): periods = steps + skipped_periods, and
   // periods is floor(schedule_elapsed_s / period_s) or one less.
