@@ -2,6 +2,9 @@
 # model, the 1 kHz servo loop with its safety stage and trace writer, and the network side
 # (client/network: DDS through common/transport).
 
+# The OpenHaptics back-end is built into hvss-client against the SDK with HVSS_WITH_OPENHAPTICS;
+# with or without it, tests/unit/client builds the same file against the HD double
+# (tests/support/hd_double/) and runs it, so it compiles in CI.
 option(HVSS_WITH_OPENHAPTICS "Build the OpenHaptics (PHANToM) device back-end; needs HD/hd.h" OFF)
 
 add_library(hvss_client STATIC

@@ -298,13 +298,27 @@ int main(int argc, char** argv) {
       spdlog::info("real-time: off with --virtual-clock (that loop never sleeps)");
       realtime.priority = 0;
     }
+    const bool device_clock = device->own_clock() != nullptr && !virtual_clock;
+    if (device_clock && (realtime.priority > 0 || realtime.cpu >= 0)) {
+      spdlog::info(
+          "real-time: the {} driver's own servo thread runs the tick; its scheduling is the "
+          "driver's (--rt-priority and --cpu do not apply; the summary reports what it ran at)",
+          device->name());
+      realtime.priority = 0;
+      realtime.cpu = -1;
+    }
     std::optional<hvss::realtime::ScopedRealtime> rt;
     rt.emplace(realtime, "servo thread");
     spdlog::log(rt->report().refused.empty() ? spdlog::level::info : spdlog::level::warn, "{}",
                 hvss::realtime::describe(rt->report()));
     const auto s = hvss::servo::run(loop, run_options);
-    const auto rt_report = rt->final_report();
+    auto rt_report = rt->final_report();
     rt.reset();  // back to a normal thread for the rest
+    if (s.device_clock) {
+      rt_report.thread = "device driver thread";
+      rt_report.policy = hvss::realtime::policy_name(s.tick_thread_policy);
+      rt_report.priority = s.tick_thread_priority;
+    }
     if (rt_report.demoted)
       spdlog::error(
           "real-time (servo thread): demoted to SCHED_OTHER by RLIMIT_RTTIME (ran {} us without "

@@ -7,6 +7,11 @@
 // Per tick the servo loop calls read() once, then write() once. Both are called from the servo
 // thread only, must not block for longer than the device needs, must not allocate and must not
 // throw (a device fault is reported through DeviceState::fault, and the loop writes zero force).
+//
+// The servo thread is hvss's own (servo::run sleeps to each deadline) unless the device has a
+// clock of its own (own_clock()): then the device's driver thread calls the tick once per device
+// period, and read() and write() run inside that call (OpenHaptics: the HD scheduler's servo
+// callback, the only place HD state may be read and forces set).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -39,6 +44,20 @@ struct DeviceLimits {
 // 7.9 N peak, 1.75 N continuous, > 160 W x 120 H x 120 D mm, 1.86 / 2.35 / 1.48 N/mm.
 inline DeviceLimits phantom_desktop_limits() { return DeviceLimits{}; }
 
+// A device driver thread that runs the servo tick.
+class DeviceClock {
+ public:
+  // Called on the driver's thread once per period; `context` is start_ticks()'s.
+  using Tick = void (*)(void* context) noexcept;
+  virtual ~DeviceClock() = default;
+  // From now on each period runs tick(context), with read() and write() inside it, until
+  // stop_ticks(). A period with no tick renders zero force.
+  virtual void start_ticks(Tick tick, void* context) = 0;
+  // Returns once no tick runs and none will (the context may then go).
+  virtual void stop_ticks() = 0;
+  virtual double period_s() const = 0;
+};
+
 class HapticDevice {
  public:
   virtual ~HapticDevice() = default;
@@ -49,6 +68,8 @@ class HapticDevice {
   virtual void write(const Eigen::Vector3d& force) noexcept = 0;
   virtual DeviceLimits limits() const = 0;
   virtual std::string_view name() const = 0;
+  // The device's own servo thread, or nullptr: hvss's timing loop drives read() and write().
+  virtual DeviceClock* own_clock() noexcept { return nullptr; }
 };
 
 }  // namespace hvss::device

@@ -1,11 +1,14 @@
-// Compiled only with HVSS_WITH_OPENHAPTICS (see client/CMakeLists.txt). Untested on hardware.
+// Compiled against the OpenHaptics SDK with HVSS_WITH_OPENHAPTICS, or against
+// tests/support/hd_double/ for its unit test (client/CMakeLists.txt). Untested on hardware.
 #include "client/device/openhaptics_device.h"
 
 #include <HD/hd.h>
 
+#include <atomic>
 #include <chrono>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 namespace hvss::device {
 namespace {
@@ -21,10 +24,39 @@ std::string hd_error_text(const HDErrorInfo& e) {
 
 struct OpenHapticsDevice::Impl {
   HHD handle = HD_INVALID_HANDLE;
-  bool in_frame = false;
+  HDSchedulerHandle callback = 0;
+  bool scheduled = false;
   std::chrono::steady_clock::time_point opened = std::chrono::steady_clock::now();
   DeviceLimits limits = phantom_desktop_limits();
+  // start_ticks() / stop_ticks() against the scheduler thread: the callback raises in_tick
+  // BEFORE it loads the tick, and stop_ticks() clears the tick BEFORE it waits for in_tick to
+  // fall (both sequentially consistent), so once stop_ticks() returns no tick runs.
+  std::atomic<Tick> tick{nullptr};
+  std::atomic<void*> context{nullptr};
+  std::atomic<bool> in_tick{false};
+  bool written = false;  // scheduler thread: the tick set this frame's force
+  bool fault = false;    // scheduler thread: the last frame reported an HD error
+
+  static HDCallbackCode HDCALLBACK servo(void* data);
 };
+
+// The servo callback, on the HD scheduler thread once per servo period.
+HDCallbackCode HDCALLBACK OpenHapticsDevice::Impl::servo(void* data) {
+  auto& impl = *static_cast<Impl*>(data);
+  hdBeginFrame(impl.handle);
+  impl.fault = HD_DEVICE_ERROR(hdGetError());
+  impl.written = false;
+  impl.in_tick.store(true);
+  if (const Tick t = impl.tick.load(); t != nullptr) t(impl.context.load());
+  impl.in_tick.store(false);
+  if (!impl.written) {
+    const HDdouble zero[3] = {0, 0, 0};
+    hdSetDoublev(HD_CURRENT_FORCE, zero);
+  }
+  hdEndFrame(impl.handle);
+  if (HD_DEVICE_ERROR(hdGetError())) impl.fault = true;  // seen by the next read()
+  return HD_CALLBACK_CONTINUE;
+}
 
 OpenHapticsDevice::OpenHapticsDevice(const std::string& device_name)
     : impl_(std::make_unique<Impl>()) {
@@ -44,24 +76,42 @@ OpenHapticsDevice::OpenHapticsDevice(const std::string& device_name)
     impl_->limits.workspace = Eigen::AlignedBox3d(Eigen::Vector3d(box[0], box[1], box[2]) / kMm,
                                                   Eigen::Vector3d(box[3], box[4], box[5]) / kMm);
   hdEnable(HD_FORCE_OUTPUT);
+  impl_->callback = hdScheduleAsynchronous(Impl::servo, impl_.get(), HD_MAX_SCHEDULER_PRIORITY);
+  error = hdGetError();
+  if (HD_DEVICE_ERROR(error)) {
+    hdDisableDevice(impl_->handle);
+    throw std::runtime_error("OpenHaptics: cannot schedule the servo callback: " +
+                             hd_error_text(error));
+  }
+  impl_->scheduled = true;
   hdStartScheduler();
   error = hdGetError();
   if (HD_DEVICE_ERROR(error)) {
+    hdUnschedule(impl_->callback);
     hdDisableDevice(impl_->handle);
     throw std::runtime_error("OpenHaptics: cannot start the scheduler: " + hd_error_text(error));
   }
 }
 
 OpenHapticsDevice::~OpenHapticsDevice() {
-  if (impl_->in_frame) hdEndFrame(impl_->handle);
+  stop_ticks();
   hdStopScheduler();
+  if (impl_->scheduled) hdUnschedule(impl_->callback);
   hdDisableDevice(impl_->handle);
+}
+
+void OpenHapticsDevice::start_ticks(Tick tick, void* context) {
+  impl_->context.store(context);
+  impl_->tick.store(tick);
+}
+
+void OpenHapticsDevice::stop_ticks() {
+  impl_->tick.store(nullptr);
+  while (impl_->in_tick.load()) std::this_thread::sleep_for(std::chrono::microseconds(100));
 }
 
 DeviceState OpenHapticsDevice::read() noexcept {
   DeviceState s;
-  hdBeginFrame(impl_->handle);
-  impl_->in_frame = true;
   HDdouble p[3] = {0, 0, 0}, v[3] = {0, 0, 0};
   HDint buttons = 0;
   hdGetDoublev(HD_CURRENT_POSITION, p);
@@ -71,16 +121,14 @@ DeviceState OpenHapticsDevice::read() noexcept {
   s.velocity = Eigen::Vector3d(v[0], v[1], v[2]) / kMm;
   s.buttons = static_cast<std::uint32_t>(buttons);
   s.time = std::chrono::duration<double>(std::chrono::steady_clock::now() - impl_->opened).count();
-  s.fault = HD_DEVICE_ERROR(hdGetError());
+  s.fault = impl_->fault || HD_DEVICE_ERROR(hdGetError());
   return s;
 }
 
 void OpenHapticsDevice::write(const Eigen::Vector3d& force) noexcept {
-  if (!impl_->in_frame) hdBeginFrame(impl_->handle);
   const HDdouble f[3] = {force.x(), force.y(), force.z()};  // N: HD takes newtons
   hdSetDoublev(HD_CURRENT_FORCE, f);
-  hdEndFrame(impl_->handle);
-  impl_->in_frame = false;
+  impl_->written = true;
 }
 
 DeviceLimits OpenHapticsDevice::limits() const { return impl_->limits; }

@@ -3,6 +3,7 @@
 #include "client/render/stiffness_limit.h"
 #include "common/stats/log_histogram.h"
 
+#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
@@ -179,10 +180,80 @@ const TraceRow& ServoLoop::tick(std::int64_t now_ns) noexcept {
   return row_;
 }
 
+namespace {
+
+void finish(RunStats& stats, const stats::LogHistogram& work_us, const stats::LogHistogram& late_us,
+            const ServoLoop& loop) {
+  stats.tick_work_us_median = work_us.quantile(0.5);
+  stats.tick_work_us_p99 = work_us.quantile(0.99);
+  stats.tick_work_us_max = work_us.max();
+  stats.lateness_us_median = late_us.quantile(0.5);
+  stats.lateness_us_p99 = late_us.quantile(0.99);
+  stats.lateness_us_max = late_us.max();
+  stats.peak_device_force_n = loop.peak_device_force();
+  stats.variance = loop.force_variance();
+}
+
+// What the device's thread and the waiting thread share in a device-clocked run. The device's
+// thread alone touches everything but `done` until stop_ticks() has returned.
+struct ClockedRun {
+  ClockedRun(ServoLoop& l, const RunOptions& o, std::size_t n, std::int64_t period)
+      : loop(l), options(o), planned(n), period_ns(period) {}
+  ServoLoop& loop;
+  const RunOptions& options;
+  std::size_t planned;
+  std::int64_t period_ns;
+  stats::LogHistogram work_us, late_us;
+  RunStats stats;
+  std::int64_t previous_ns = 0;
+  std::atomic<bool> done{false};
+};
+
+void clocked_tick(void* context) noexcept {
+  auto& r = *static_cast<ClockedRun*>(context);
+  if (r.done.load(std::memory_order_relaxed)) return;  // the device renders zero force
+  const std::int64_t now = monotonic_ns();
+  if (r.stats.ticks == 0) {
+    sched_param p{};
+    r.stats.tick_thread_policy = sched_getscheduler(0) & ~SCHED_RESET_ON_FORK;
+    if (sched_getparam(0, &p) == 0) r.stats.tick_thread_priority = p.sched_priority;
+  } else {
+    r.late_us.add(
+        static_cast<double>(std::max<std::int64_t>(0, now - r.previous_ns - r.period_ns)) * 1e-3);
+  }
+  r.previous_ns = now;
+  const TraceRow& row = r.loop.tick(now);
+  const std::int64_t end = monotonic_ns();
+  r.work_us.add(static_cast<double>(end - now) * 1e-3);
+  if (r.options.trace != nullptr && !r.options.trace->try_push(row)) ++r.stats.dropped_trace_rows;
+  if (end > now + r.period_ns) ++r.stats.overruns;
+  if (++r.stats.ticks >= r.planned) r.done.store(true, std::memory_order_release);
+}
+
+RunStats run_on_device_clock(ServoLoop& loop, device::DeviceClock& clock, const RunOptions& options,
+                             std::size_t planned) {
+  ClockedRun r(loop, options, planned,
+               static_cast<std::int64_t>(std::llround(clock.period_s() * 1e9)));
+  r.stats.device_clock = true;
+  clock.start_ticks(clocked_tick, &r);
+  const timespec slice{0, 10'000'000};
+  while (!r.done.load(std::memory_order_acquire) &&
+         !(options.stop != nullptr && options.stop->load(std::memory_order_relaxed))) {
+    nanosleep(&slice, nullptr);
+  }
+  clock.stop_ticks();
+  finish(r.stats, r.work_us, r.late_us, loop);
+  return r.stats;
+}
+
+}  // namespace
+
 RunStats run(ServoLoop& loop, const RunOptions& options) {
   if (!(options.duration_s > 0)) throw std::invalid_argument("run: duration must be > 0");
   const auto period_ns = static_cast<std::int64_t>(std::llround(loop.period() * 1e9));
   const auto planned = static_cast<std::size_t>(std::llround(options.duration_s / loop.period()));
+  if (auto* clock = loop.device().own_clock(); clock != nullptr && !options.virtual_clock)
+    return run_on_device_clock(loop, *clock, options, planned);
   stats::LogHistogram work_us, late_us;  // fixed size: a session of any length
 
   RunStats stats;
@@ -214,14 +285,7 @@ RunStats run(ServoLoop& loop, const RunOptions& options) {
       deadline += (end - deadline) / period_ns * period_ns;
     }
   }
-  stats.tick_work_us_median = work_us.quantile(0.5);
-  stats.tick_work_us_p99 = work_us.quantile(0.99);
-  stats.tick_work_us_max = work_us.max();
-  stats.lateness_us_median = late_us.quantile(0.5);
-  stats.lateness_us_p99 = late_us.quantile(0.99);
-  stats.lateness_us_max = late_us.max();
-  stats.peak_device_force_n = loop.peak_device_force();
-  stats.variance = loop.force_variance();
+  finish(stats, work_us, late_us, loop);
   return stats;
 }
 

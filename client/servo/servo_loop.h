@@ -115,6 +115,7 @@ class ServoLoop {
   const TraceRow& tick(std::int64_t now_ns) noexcept;
 
   double period() const noexcept { return period_; }
+  device::HapticDevice& device() noexcept { return device_; }
   std::uint64_t ticks() const noexcept { return ticks_; }
   double peak_device_force() const noexcept { return peak_force_; }
   Eigen::Vector3d force_variance() const noexcept { return variance_.value(); }  // Eq. 2
@@ -181,13 +182,21 @@ struct RunStats {
   std::uint64_t dropped_trace_rows = 0;
   double peak_device_force_n = 0;
   Eigen::Vector3d variance = Eigen::Vector3d::Zero();
+  // The device's own thread ran the ticks (HapticDevice::own_clock()); its scheduling policy
+  // (SCHED_*) and priority as found on the first tick.
+  bool device_clock = false;
+  int tick_thread_policy = -1, tick_thread_priority = 0;
 };
 
 // Runs ticks at loop.period() for duration_s. Real clock: clock_nanosleep(TIMER_ABSTIME) on
 // CLOCK_MONOTONIC to each deadline; an overrun (the next deadline already passed) skips the missed
 // periods instead of bursting ticks to catch up, keeping the phase. Tick work (read to write,
-// excluding the wait) and lateness (how late the sleep returned) are stored in vectors allocated
-// before the first tick. Virtual clock: now = start + k * period, no sleeping, lateness 0.
+// excluding the wait) and lateness (how late the sleep returned) go into fixed-size histograms.
+// Virtual clock: now = start + k * period, no sleeping, lateness 0.
+// A device with its own clock (and no virtual clock): the device's thread runs each tick, this
+// thread waits (sleeping) until duration_s worth of ticks ran or `stop`; lateness is how much
+// more than one period passed since the previous tick, an overrun a tick whose work ended past
+// one period after its start.
 RunStats run(ServoLoop& loop, const RunOptions& options);
 
 // CLOCK_MONOTONIC in ns.

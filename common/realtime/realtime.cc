@@ -270,8 +270,25 @@ void ScopedRealtime::switch_to_fifo() {
     }
     return;
   }
-  report_.policy = sys_.scheduler() == SCHED_FIFO ? "SCHED_FIFO" : "SCHED_OTHER";
+  report_.policy = policy_name(sys_.scheduler());
   report_.priority = report_.fifo() ? priority : 0;
+}
+
+std::string policy_name(int policy) {
+  switch (policy & ~SCHED_RESET_ON_FORK) {
+    case SCHED_OTHER:
+      return "SCHED_OTHER";
+    case SCHED_FIFO:
+      return "SCHED_FIFO";
+    case SCHED_RR:
+      return "SCHED_RR";
+    case SCHED_BATCH:
+      return "SCHED_BATCH";
+    case SCHED_IDLE:
+      return "SCHED_IDLE";
+    default:
+      return "policy " + std::to_string(policy);
+  }
 }
 
 std::string describe(const Report& r) {
@@ -287,7 +304,8 @@ std::string describe(const Report& r) {
 }
 
 nlohmann::json report_json(const Report& r) {
-  return {{"policy", r.policy},
+  return {{"thread", r.thread},
+          {"policy", r.policy},
           {"priority", r.priority},
           {"requested_priority", r.asked.priority},
           {"memory_locked", r.memory_locked},

@@ -135,6 +135,9 @@ class ScopedRealtime {
   rlimit previous_rttime_{};
 };
 
+// "SCHED_FIFO", "SCHED_OTHER", ... for a SCHED_* value.
+std::string policy_name(int policy);
+
 // One log line: what was asked, what was obtained, and why not where it differs.
 std::string describe(const Report& report);
 // The summaries' "realtime" object.
