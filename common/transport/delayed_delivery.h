@@ -4,7 +4,7 @@
 //  - by RawWriter and RawReader when their participant carries a netsim::LinkImpairment
 //    (participant.h): a writer's envelopes reach DDS late, a reader's samples reach its handler
 //    late (stamped with the delivery time), so the application code above is unchanged;
-//  - by hvss-relay (common/netsim/relay.h) between a reader on one domain and a writer on the
+//  - by hvss-relay (common/relay/relay.h) between a reader on one domain and a writer on the
 //    other, which also keeps DDS writes out of the listener callback (DESIGN.md).
 // The delay line decides when (and whether) each envelope is delivered; the payload bytes are
 // kept here, outside the line, so a 16 MiB keyframe and a 100-byte pose share one schedule.

@@ -19,10 +19,10 @@
 #include <optional>
 #include <span>
 
+#include "common/concurrency/triple_buffer.h"
 #include "common/transport/codec.h"
 #include "common/transport/drop_counters.h"
 #include "common/transport/envelope.h"
-#include "common/transport/latest_slot.h"
 #include "common/transport/raw_endpoint.h"
 
 namespace hvss::transport {
@@ -79,7 +79,7 @@ class Reader {
   }
 
   Options options_;
-  LatestSlot<Sample<Msg>> slot_;
+  concurrency::TripleBuffer<Sample<Msg>> slot_;
   DropCounters drops_;
   std::atomic<uint64_t> delivered_{0};
   RawReader raw_;  // last: created after, destroyed before, everything the listener touches

@@ -4,7 +4,7 @@
 // ToolCommand reader's callback. A command for a seat the server does not have is dropped and
 // counted (unknown_seat), never applied.
 
-#include "common/transport/latest_slot.h"
+#include "common/concurrency/triple_buffer.h"
 #include "common/transport/reader.h"
 #include "server/network/seat_table.h"
 
@@ -18,7 +18,7 @@ class SeatInbox {
  public:
   explicit SeatInbox(int seats)
       : seats_(seats),
-        slots_(std::make_unique<transport::LatestSlot<SeatCommand>[]>(
+        slots_(std::make_unique<concurrency::TripleBuffer<SeatCommand>[]>(
             static_cast<std::size_t>(seats))),
         delivered_(std::make_unique<std::atomic<uint64_t>[]>(static_cast<std::size_t>(seats))) {}
 
@@ -51,7 +51,7 @@ class SeatInbox {
 
  private:
   int seats_;
-  std::unique_ptr<transport::LatestSlot<SeatCommand>[]> slots_;
+  std::unique_ptr<concurrency::TripleBuffer<SeatCommand>[]> slots_;
   std::unique_ptr<std::atomic<uint64_t>[]> delivered_;
   std::atomic<uint64_t> unknown_seat_{0};
 };

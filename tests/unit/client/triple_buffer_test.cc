@@ -5,6 +5,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <string>
 #include <thread>
 
 namespace {
@@ -29,6 +30,26 @@ TEST(TripleBuffer, ReaderGetsTheNewestValueOnce) {
   EXPECT_EQ(buffer.latest(), 3);
   buffer.publish(4);
   EXPECT_EQ(buffer.take_latest(), 4);
+}
+
+// In place: the writer fills back() and publishes it (any T, here one that allocates); read() is
+// null until the first publish, then the newest value, unchanged while nothing new comes.
+TEST(TripleBuffer, InPlaceFillAndReadSeeTheNewestOnly) {
+  TripleBuffer<std::string> slot;
+  EXPECT_EQ(slot.read(), nullptr);
+  slot.back() = "one";
+  slot.publish();
+  slot.back() = "two";
+  slot.publish();
+  ASSERT_NE(slot.read(), nullptr);
+  EXPECT_EQ(*slot.read(), "two");
+  slot.back() = "three";
+  slot.publish();
+  EXPECT_EQ(*slot.read(), "three");
+  EXPECT_EQ(*slot.read(), "three");  // nothing new: same value
+  TripleBuffer<int> with_initial(5);
+  ASSERT_NE(with_initial.read(), nullptr);
+  EXPECT_EQ(*with_initial.read(), 5);
 }
 
 TEST(TripleBuffer, InterleavedPublishAndTakeNeverLoseTheNewest) {

@@ -9,7 +9,6 @@
 
 #include "common/log/logging.h"
 #include "common/transport/codec.h"
-#include "common/transport/latest_slot.h"
 
 namespace hvss::transport {
 namespace {
@@ -217,21 +216,6 @@ TEST(Topics, TableMatchesDesignQos) {
   }
   EXPECT_THROW(kind_info(static_cast<Kind>(0)), std::invalid_argument);
   EXPECT_THROW(kind_info(static_cast<Kind>(6)), std::invalid_argument);
-}
-
-TEST(LatestSlot, ConsumerSeesNewestOnly) {
-  LatestSlot<int> slot;
-  EXPECT_EQ(slot.read(), nullptr);
-  slot.back() = 1;
-  slot.publish();
-  slot.back() = 2;
-  slot.publish();
-  ASSERT_NE(slot.read(), nullptr);
-  EXPECT_EQ(*slot.read(), 2);
-  slot.back() = 3;
-  slot.publish();
-  EXPECT_EQ(*slot.read(), 3);
-  EXPECT_EQ(*slot.read(), 3);  // nothing new: same value
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #pragma once
-// hvss-relay's bridge (issue #5): puts any DDS participant behind a "network". Every hvss topic
+// hvss-relay's bridge (issue #5): puts any DDS participant behind a "network". Its own folder,
+// above both common/transport and common/netsim (the transport uses the delay line; the relay
+// uses both), so neither of those depends on the other's users. Every hvss topic
 // (topics.h) is read on side A and written on side B, and the other way round, each direction
 // through its own delay line per topic (transport/delayed_delivery.h, netsim/link_impairment.h),
 // so a server on domain A and a client on domain B talk as over a slow, jittery or lossy link.
@@ -27,13 +29,13 @@
 #include <optional>
 #include <string>
 
-namespace hvss::netsim {
+namespace hvss::relay {
 
 struct RelayOptions {
   std::uint32_t domain_a = 0, domain_b = 1;
   std::string session_a = "hvss", session_b = "hvss";
   // Per direction; nullopt: forwarded with no added delay (still off the listener thread).
-  std::optional<DelayLineConfig> a_to_b, b_to_a;
+  std::optional<netsim::DelayLineConfig> a_to_b, b_to_a;
 };
 
 struct RelayDirectionStats {
@@ -63,4 +65,4 @@ class Relay {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace hvss::netsim
+}  // namespace hvss::relay

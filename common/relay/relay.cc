@@ -1,4 +1,4 @@
-#include "common/netsim/relay.h"
+#include "common/relay/relay.h"
 
 #include "common/netsim/link_impairment.h"
 #include "common/transport/delayed_delivery.h"
@@ -9,7 +9,9 @@
 #include <stdexcept>
 #include <vector>
 
-namespace hvss::netsim {
+namespace hvss::relay {
+
+using netsim::DelayLineConfig;
 
 using transport::DelayedDelivery;
 using transport::EnvelopeHeader;
@@ -60,7 +62,8 @@ struct Relay::Impl {
         domain_b(o.domain_b != o.domain_a ? std::optional<transport::Domain>(o.domain_b)
                                           : std::nullopt),
         a(domain_a, o.session_a, {.impairment = {}, .ignore_own_samples = true}),
-        b(domain_b ? *domain_b : domain_a, o.session_b, {.impairment = {}, .ignore_own_samples = true}) {
+        b(domain_b ? *domain_b : domain_a, o.session_b,
+          {.impairment = {}, .ignore_own_samples = true}) {
     for (std::size_t i = 0; i < transport::kKindCount; ++i) {
       const Kind kind = static_cast<Kind>(i + 1);
       const bool reliable = transport::kind_info(kind).qos.reliable;
@@ -98,4 +101,4 @@ RelayStats Relay::stats() const {
   return s;
 }
 
-}  // namespace hvss::netsim
+}  // namespace hvss::relay

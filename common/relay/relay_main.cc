@@ -1,5 +1,5 @@
 // hvss-relay: bridges two DDS domains (or two sessions of one domain) for every hvss topic, each
-// direction through a delay line (common/netsim/relay.h), so any hvss participant can be put
+// direction through a delay line (common/relay/relay.h), so any hvss participant can be put
 // behind a slow, jittery or lossy "network" (issue #5; netem is not available on these kernels).
 //
 //   hvss-server --domain 11 ...            hvss-client --server --domain 12 ...
@@ -12,7 +12,7 @@
 #include "common/cli/command_line.h"
 #include "common/netsim/link_impairment.h"
 #include "common/netsim/netsim_flags.h"
-#include "common/netsim/relay.h"
+#include "common/relay/relay.h"
 
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
@@ -26,7 +26,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"hvss-relay: bridges two DDS domains for every hvss topic through a delay line",
                "hvss-relay"};
-  hvss::netsim::RelayOptions options;
+  hvss::relay::RelayOptions options;
   double duration = 0;
   std::string summary_file, log_level = "info";
   bool same_session = true;
@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
     };
     say("A -> B", options.a_to_b);
     say("B -> A", options.b_to_a);
-    hvss::netsim::Relay relay(options);
+    hvss::relay::Relay relay(options);
 
     const auto end = duration > 0 ? std::chrono::steady_clock::now() +
                                         std::chrono::nanoseconds(std::llround(duration * 1e9))
