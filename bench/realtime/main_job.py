@@ -54,6 +54,7 @@ def row(s, c):
         "tick_work_median_us": c["tick_work_us"]["median"],
         "server_steps": s["steps"],
         "server_overruns": s["overruns"],
+        "server_cpu_bound_overruns": s["cpu_bound_overruns"],
         "server_overrun_pct": 100.0 * s["overruns"] / max(1, s["steps"]),
         "step_p99_us": s["step_us"]["p99"],
         "step_cpu_p99_us": s["step_cpu_us"]["p99"],
@@ -94,7 +95,8 @@ def main():
                 print(f"{load:5} {mode:4}  {r['client_overruns']:5} / {r['client_ticks']} "
                       f"({r['client_overrun_pct']:.2f} %)  {r['lateness_p99_us']:7.0f} / "
                       f"{r['lateness_max_us']:6.0f}  {r['server_overruns']:4} / "
-                      f"{r['server_steps']} ({r['server_overrun_pct']:.1f} %)  "
+                      f"{r['server_steps']} ({r['server_overrun_pct']:.1f} %, "
+                      f"{r['server_cpu_bound_overruns']} CPU-bound)  "
                       f"{r['step_p99_us']:6.0f} / {r['step_cpu_p99_us']:5.0f}  {r['server_policy']}/{r['client_policy']}",
                       flush=True)
     json.dump(results, open(out / "runs.json", "w"), indent=1)

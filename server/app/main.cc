@@ -96,6 +96,7 @@ int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& 
            {"p99", s.step_cpu_us_p99},
            {"max", s.step_cpu_us_max}}},
          {"overruns", s.overruns},
+         {"cpu_bound_overruns", s.cpu_bound_overruns},
          {"schedule",
           {{"period_s", s.period_s},
            {"periods", s.periods},

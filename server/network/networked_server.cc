@@ -336,14 +336,18 @@ class Server {
       const int64_t end = monotonic_ns();
       const auto ns = static_cast<uint64_t>(end - begin);
       step_us_.add(static_cast<double>(ns) * 1e-3);
-      step_cpu_us_.add((stats::thread_cpu_seconds() - cpu_begin) * 1e6);
+      const double cpu_us = (stats::thread_cpu_seconds() - cpu_begin) * 1e6;
+      step_cpu_us_.add(cpu_us);
       live_.step_ns_sum.fetch_add(ns, std::memory_order_relaxed);
       if (ns > live_.step_ns_max.load(std::memory_order_relaxed)) {
         live_.step_ns_max.store(ns, std::memory_order_relaxed);  // single writer: no CAS needed
       }
       live_.last_command_seq.store(seat_table_.seat(0).command.seq, std::memory_order_relaxed);
       live_.steps.store(step, std::memory_order_relaxed);
-      if (schedule.finish_step(end)) live_.overruns.fetch_add(1, std::memory_order_relaxed);
+      if (schedule.finish_step(end)) {
+        live_.overruns.fetch_add(1, std::memory_order_relaxed);
+        if (cpu_us * 1e3 > static_cast<double>(period_ns_)) ++summary_.cpu_bound_overruns;
+      }
       summary_.skipped_periods = schedule.skipped();
       summary_.periods = schedule.periods();
       summary_.schedule_elapsed_s = static_cast<double>(end - t0) * 1e-9;

@@ -79,6 +79,7 @@ struct NetworkedServerSummary {
   // running (preempted, or waiting in the kernel).
   double step_cpu_us_median = 0, step_cpu_us_p99 = 0, step_cpu_us_max = 0;
   uint64_t overruns = 0;
+  uint64_t cpu_bound_overruns = 0;  // overruns whose step alone took more CPU time than a period
   // The schedule's own accounting (fixed_rate_schedule.h): periods = steps + skipped_periods, and
   // periods is floor(schedule_elapsed_s / period_s) or one less.
   uint64_t skipped_periods = 0;
