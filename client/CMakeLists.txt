@@ -46,9 +46,11 @@ target_link_libraries(hvss_client_network PUBLIC hvss_client hvss_transport Thre
   nlohmann_json::nlohmann_json)
 
 add_executable(hvss-client app/main.cc)
-# hvss_loop: the press_tumour path of a scene file (server/loop/press_path.h) for --server runs.
-target_link_libraries(hvss-client PRIVATE hvss_client hvss_client_network hvss_loop hvss_cli
-                      hvss_realtime nlohmann_json::nlohmann_json)
+# hvss_scene_meshes: the scene file and the press_tumour path from its meshes
+# (common/scene/press_path.h) for --server runs. No server library: client and server are
+# siblings over common/.
+target_link_libraries(hvss-client PRIVATE hvss_client hvss_client_network hvss_scene_meshes
+                      hvss_cli hvss_realtime nlohmann_json::nlohmann_json)
 
 # hvss-observe (issue #7): follows a session with no device; ParaView series and PNG snapshots.
 add_library(hvss_observe STATIC
@@ -57,8 +59,8 @@ add_library(hvss_observe STATIC
   observe/scene_topology.cc
   observe/snapshot_renderer.cc)
 target_include_directories(hvss_observe PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hvss_observe PUBLIC hvss_client_network hvss_scene hvss_mesh hvss_transport
-                      spdlog::spdlog)
+target_link_libraries(hvss_observe PUBLIC hvss_client_network hvss_scene_meshes hvss_mesh
+                      hvss_transport spdlog::spdlog)
 set_source_files_properties(observe/snapshot_renderer.cc PROPERTIES COMPILE_DEFINITIONS
   "HVSS_RENDER_SNAPSHOT_SCRIPT=\"${PROJECT_SOURCE_DIR}/bench/plots/render_snapshot.py\"")
 

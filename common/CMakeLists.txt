@@ -1,6 +1,7 @@
 add_subdirectory(log)
 add_subdirectory(cli)
 add_subdirectory(mesh)
+add_subdirectory(scene)
 add_subdirectory(transport)
 add_subdirectory(haptics)
 add_subdirectory(concurrency)

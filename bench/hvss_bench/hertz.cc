@@ -3,8 +3,8 @@
 #include "common/stats/thread_cpu_time.h"
 
 #include "server/loop/simulation.h"
-#include "server/scene/method_names.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/method_names.h"
+#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <spdlog/spdlog.h>

@@ -20,7 +20,7 @@
 
 #include "client/servo/servo_loop.h"
 #include "hvss/v1/scene.pb.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/scene_meshes.h"
 
 #include <Eigen/Core>
 

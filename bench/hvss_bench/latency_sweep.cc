@@ -3,7 +3,7 @@
 #include "common/trace/csv_rows.h"
 
 #include "client/servo/trace_writer.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/scene_meshes.h"
 
 #include <spdlog/spdlog.h>
 

@@ -18,8 +18,8 @@
 #include "bench/hvss_bench/stability.h"
 #include "bench/hvss_bench/table3.h"
 #include "common/cli/command_line.h"
-#include "server/scene/method_names.h"
-#include "server/scene/scene_loader.h"
+#include "common/scene/method_names.h"
+#include "common/scene/scene_loader.h"
 
 #include <spdlog/spdlog.h>
 

@@ -6,8 +6,8 @@
 #include "bench/hvss_bench/scene_variant.h"
 #include "common/haptics/force_variance.h"
 #include "common/stats/percentile.h"
-#include "server/scene/method_names.h"
-#include "server/scene/scene_loader.h"
+#include "common/scene/method_names.h"
+#include "common/scene/scene_loader.h"
 
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>

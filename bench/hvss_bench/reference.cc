@@ -3,8 +3,8 @@
 #include "bench/hvss_bench/parallel_runs.h"
 #include "bench/hvss_bench/scene_run.h"
 #include "bench/hvss_bench/scene_variant.h"
-#include "server/scene/method_names.h"
-#include "server/scene/scene_loader.h"
+#include "common/scene/method_names.h"
+#include "common/scene/scene_loader.h"
 
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>

@@ -5,9 +5,9 @@
 #include "common/mesh/mesh_loader.h"
 #include "common/stats/percentile.h"
 #include "server/loop/press_path.h"
-#include "server/scene/method_names.h"
-#include "server/scene/scene_loader.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/method_names.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <google/protobuf/text_format.h>

@@ -4,7 +4,7 @@
 #include "server/loop/offline_run.h"
 #include "server/loop/press_path.h"
 #include "server/loop/trajectory.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <chrono>

@@ -1,6 +1,6 @@
 #include "bench/hvss_bench/scene_variant.h"
 
-#include "server/scene/scene_loader.h"
+#include "common/scene/scene_loader.h"
 
 #include <google/protobuf/text_format.h>
 

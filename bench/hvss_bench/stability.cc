@@ -5,7 +5,7 @@
 #include "server/deformation/insert_spring_deformation.h"
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <spdlog/spdlog.h>

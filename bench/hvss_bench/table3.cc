@@ -3,7 +3,7 @@
 #include "bench/hvss_bench/haptic_replay.h"
 #include "bench/hvss_bench/scene_run.h"
 #include "common/haptics/force_variance.h"
-#include "server/scene/method_names.h"
+#include "common/scene/method_names.h"
 
 #include <spdlog/spdlog.h>
 

@@ -20,9 +20,9 @@
 #include "common/transport/mesh_codec.h"
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
-#include "server/scene/method_names.h"
-#include "server/scene/scene_loader.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/method_names.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <fmt/format.h>

@@ -12,8 +12,8 @@
 #include <utility>
 #include <vector>
 
-#include "server/scene/scene_loader.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 #include "server/tissue/mass_point_model.h"
 

@@ -7,9 +7,9 @@
 //                                     they were): ToolCommands go to an hvss-server and its
 //                                     Feedback (with the local contact model) comes back, through
 //                                     client/network/client_network.h. With --device sim the hand
-//                                     follows the scene's press_tumour path (server/loop/
+//                                     follows the scene's press_tumour path (common/scene/
 //                                     press_path.h, the same path the server's offline run uses);
-//                                     --repeat plays it over and over (loop::closed_loop).
+//                                     --repeat plays it over and over (scene::closed_loop).
 //   --mesh, --mesh-out FILE           networked: also rebuild the server's meshes from its
 //                                     keyframes and deltas (client/network/mesh_receiver.h) and
 //                                     report the receiver's counts in the summary; --mesh-out
@@ -38,11 +38,10 @@
 #include "common/cli/signal_stop.h"
 #include "common/netsim/netsim_flags.h"
 #include "common/realtime/realtime.h"
+#include "common/scene/press_path.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "common/transport/security_config.h"
-#include "server/loop/press_path.h"
-#include "server/scene/scene_loader.h"
-#include "server/scene/scene_meshes.h"
-#include "server/scene/tissue_scene.h"
 
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
@@ -79,11 +78,9 @@ Eigen::Vector3d press_and_stroke(double t) {
   return {0.020 * stroke, -0.030 * down, 0.0};
 }
 
-// The scene's press_tumour path (built from the scene exactly as the server builds it).
-hvss::loop::Trajectory scene_path(const std::string& scene_file) {
-  const auto scene = hvss::scene::load_scene(scene_file);
-  const auto meshes = hvss::scene::load_scene_meshes(scene);
-  return hvss::loop::press_tumour_path(hvss::scene::build_tissue_scene(scene, meshes));
+// The scene's press_tumour path, from its meshes (the server's offline run follows the same).
+hvss::scene::Trajectory scene_path(const hvss::v1::Scene& scene) {
+  return hvss::scene::press_tumour_path(scene, hvss::scene::load_scene_meshes(scene));
 }
 
 struct NetworkStopper {
@@ -197,6 +194,9 @@ int main(int argc, char** argv) {
   const hvss::cli::SignalStop signal_stop(stop);  // first: before any DDS or writer thread exists
 
   try {
+    // Read once: its rate sets the watchdog's period, its meshes the hand's path.
+    std::optional<hvss::v1::Scene> scene;
+    if (!scene_file.empty()) scene = hvss::scene::load_scene(scene_file);
     hvss::servo::ServoConfig config;
     config.map_enabled = !no_map;
     // Over a network the feedback can be late or stop: fade it out instead of holding it, and keep
@@ -204,28 +204,25 @@ int main(int argc, char** argv) {
     if (server && !no_guard) {
       config.watchdog_enabled = true;
       config.passivity_enabled = true;
-      if (!scene_file.empty()) {
-        config.watchdog.server_period_s =
-            1.0 / hvss::scene::load_scene(scene_file).timing().server_rate_hz();
-      }
+      if (scene) config.watchdog.server_period_s = 1.0 / scene->timing().server_rate_hz();
     }
     hvss::device::DeviceOptions device_options;
     device_options.servo_period = 1.0 / config.rate_hz;
     device_options.target = press_and_stroke;
     device_options.replay_file = replay_file;
-    if (server && !scene_file.empty()) {
+    if (server && scene) {
       const Eigen::Vector3d offset(path_offset[0], path_offset[1], path_offset[2]);
       if (!offset.allFinite()) {
         spdlog::error("--path-offset: not a finite vector");
         return hvss::cli::kUsageError;
       }
-      auto waypoints = scene_path(scene_file).waypoints();
+      auto waypoints = scene_path(*scene).waypoints();
       for (auto& w : waypoints) w.position += offset;
-      hvss::loop::Trajectory path(std::move(waypoints));
+      hvss::scene::Trajectory path(std::move(waypoints));
       device_options.sim.initial_position = path.position(0);
       if (repeat) {
-        device_options.target = [loop = hvss::loop::closed_loop(path, 1.0)](double t) {
-          return hvss::loop::repeat_position(loop, t);
+        device_options.target = [loop = hvss::scene::closed_loop(path, 1.0)](double t) {
+          return hvss::scene::repeat_position(loop, t);
         };
       } else {
         device_options.target = [path = std::move(path)](double t) { return path.position(t); };

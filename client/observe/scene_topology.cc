@@ -1,7 +1,7 @@
 #include "client/observe/scene_topology.h"
 
-#include "server/scene/scene_loader.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 
 #include <algorithm>
 

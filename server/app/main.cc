@@ -16,9 +16,9 @@
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
 #include "server/network/networked_server.h"
-#include "server/scene/method_names.h"
-#include "server/scene/scene_loader.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/method_names.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <spdlog/spdlog.h>

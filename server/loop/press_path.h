@@ -1,7 +1,8 @@
 #pragma once
-// The built-in press_tumour path of a built scene, shared by hvss-server (offline runs) and
-// hvss-client (the simulated hand follows it in scene coordinates when networked), so both
-// processes derive exactly the same path from the same scene file.
+// The built-in press_tumour path of a built scene, for the server's offline run and tests: the
+// same path as common/scene/press_path.h derives from the meshes alone for hvss-client (the
+// simulation's node positions equal the meshes' at rest), so both processes follow exactly the
+// same path for the same scene file.
 
 #include "server/loop/trajectory.h"
 #include "server/scene/tissue_scene.h"

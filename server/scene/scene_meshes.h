@@ -1,32 +1,3 @@
 #pragma once
-// The meshes of a validated scene, loaded, scaled to metres and with their boundary surfaces.
-// Enough for --describe; the simulation is built from it (simulation_builder.h).
-
-#include "common/mesh/boundary_surface.h"
-#include "common/mesh/mesh_loader.h"
-#include "hvss/v1/scene.pb.h"
-
-#include <string>
-#include <vector>
-
-namespace hvss::scene {
-
-struct MeshedObject {
-  std::string name;
-  mesh::TetMesh mesh;  // in metres
-  mesh::BoundarySurface surface;
-  mesh::LoadReport report;
-};
-
-struct SceneMeshes {
-  std::vector<MeshedObject> objects;  // in scene order
-  MeshedObject tool;
-};
-
-// Loads every mesh the scene names. Throws SceneError naming the object when a mesh fails to load
-// or its surface is not closed and consistently oriented (collision's inside test needs that).
-// Pinched vertices are split where the parts meet at a point and kept where they cannot be
-// (mesh/pinched_vertices.h); both are logged as warnings and kept in the object's report.
-SceneMeshes load_scene_meshes(const v1::Scene& scene);
-
-}  // namespace hvss::scene
+// Server code names the scene's meshes here; they live below client and server.
+#include "common/scene/scene_meshes.h"

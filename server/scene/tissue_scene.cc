@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "server/scene/binding_finder.h"
-#include "server/scene/scene_error.h"
+#include "common/scene/scene_error.h"
 
 #include <spdlog/spdlog.h>
 

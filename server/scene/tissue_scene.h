@@ -5,7 +5,7 @@
 #include "common/mesh/tet_mesh.h"
 #include "hvss/v1/scene.pb.h"
 #include "server/collision/collision_world.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/scene_meshes.h"
 #include "server/scene/surface_table.h"
 #include "server/tissue/mass_point_model.h"
 

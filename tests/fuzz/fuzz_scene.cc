@@ -11,8 +11,8 @@
 //    (server/loop/simulation.cc: lround(server period / tissue_dt_s), kept in an int) and the
 //    networked server's period in whole nanoseconds (a divisor in its fixed-rate schedule).
 
-#include "server/scene/scene_error.h"
-#include "server/scene/scene_loader.h"
+#include "common/scene/scene_error.h"
+#include "common/scene/scene_loader.h"
 #include "tests/fuzz/fuzz_check.h"
 
 #include <google/protobuf/stubs/logging.h>

@@ -14,7 +14,7 @@
 // programs' embedded loopback-only configuration (common/transport/dds_config.h).
 
 #include "bench/hvss_bench/scene_variant.h"
-#include "server/scene/scene_loader.h"
+#include "common/scene/scene_loader.h"
 #include "tests/support/child_process.h"
 
 #include <google/protobuf/text_format.h>

@@ -14,7 +14,7 @@ hvss_add_test(NAME client_test
     client_app_test.cc
   LIBS hvss_client nlohmann_json::nlohmann_json Threads::Threads
   LABELS unit)
-add_dependencies(client_test hvss-client)
+add_dependencies(client_test hvss-client hvss-observe)
 
 # Separate executable: it links tests/support/counting_new.cc, which replaces the global operator new to count allocations in the tick.
 hvss_add_test(NAME client_alloc_test

@@ -98,6 +98,24 @@ TEST_F(ClientApp, RealClockRunReportsTheServoThreadsSchedulingEitherWay) {
   }
 }
 
+// Client and server are siblings over common/: the client programs link no server library (no
+// simulation, tissue, collision, FCL), only common/scene for the scene file and the hand's path.
+TEST_F(ClientApp, ClientProgramsLinkNoServerCode) {
+  for (const char* program : {"hvss-client", "hvss-observe"}) {
+    const auto symbols = dir / "symbols";
+    const std::string cmd =
+        std::string("nm -C ") + HVSS_BIN_DIR + "/" + program + " > " + symbols.string() + " 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << program;
+    const std::string text = slurp(symbols);
+    ASSERT_NE(text.find("hvss::scene::load_scene"), std::string::npos) << program;
+    for (const char* server :
+         {"hvss::loop::", "hvss::tissue::", "hvss::collision::", "hvss::deformation::",
+          "hvss::response::", "hvss::network::", "fcl::"}) {
+      EXPECT_EQ(text.find(server), std::string::npos) << program << " links " << server;
+    }
+  }
+}
+
 TEST_F(ClientApp, RtPriorityZeroAndTheVirtualClockRunNormal) {
   const auto summary = dir / "summary.json";
   ASSERT_EQ(run("--duration 0.1 --rt-priority 0 --summary-json " + summary.string(), dir / "log"),

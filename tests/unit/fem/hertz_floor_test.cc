@@ -12,7 +12,7 @@
 #include <cstdio>
 
 #include "bench/hvss_bench/hertz.h"
-#include "server/scene/scene_loader.h"
+#include "common/scene/scene_loader.h"
 
 namespace hvss::bench {
 namespace {

@@ -6,8 +6,8 @@
 // about a second of CPU.
 
 #include "bench/hvss_bench/latency_loop.h"
-#include "server/scene/scene_loader.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 
 #include <gtest/gtest.h>
 

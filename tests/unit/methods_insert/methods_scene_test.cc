@@ -1,6 +1,6 @@
 // The scene loader's defaults and checks for the insert-spring parameters (scene.proto Methods).
 
-#include "server/scene/scene_loader.h"
+#include "common/scene/scene_loader.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

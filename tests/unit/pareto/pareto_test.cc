@@ -6,8 +6,8 @@
 #include "bench/hvss_bench/reference.h"
 #include "bench/hvss_bench/scene_variant.h"
 #include "common/mesh/mesh_loader.h"
-#include "server/scene/scene_error.h"
-#include "server/scene/scene_loader.h"
+#include "common/scene/scene_error.h"
+#include "common/scene/scene_loader.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -4,8 +4,8 @@
 
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
-#include "server/scene/scene_loader.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <gtest/gtest.h>

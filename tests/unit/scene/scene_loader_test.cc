@@ -1,7 +1,7 @@
 // The scene loader accepts a well-formed scene, fills defaults, and rejects every malformation
 // with the field's path (or line:column) and the reason.
 
-#include "server/scene/scene_loader.h"
+#include "common/scene/scene_loader.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

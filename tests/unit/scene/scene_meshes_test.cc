@@ -1,7 +1,7 @@
 // load_scene_meshes: an object whose parts meet at a point loads with the repair reported; one
 // whose surface is not watertight is refused, naming the object, the file and the reason.
 
-#include "server/scene/scene_meshes.h"
+#include "common/scene/scene_meshes.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -10,7 +10,7 @@
 #include <filesystem>
 
 #include "common/mesh/mesh_writer.h"
-#include "server/scene/scene_error.h"
+#include "common/scene/scene_error.h"
 #include "tests/unit/mesh/test_meshes.h"
 
 namespace hvss::scene {

@@ -1,4 +1,4 @@
-#include "server/scene/method_names.h"
+#include "common/scene/method_names.h"
 
 #include <stdexcept>
 

@@ -1,4 +1,4 @@
-#include "server/loop/trajectory.h"
+#include "common/scene/trajectory.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <fstream>
 #include <stdexcept>
 
-namespace hvss::loop {
+namespace hvss::scene {
 namespace {
 
 // "t,x,y,z" with strtod, which (unlike iostreams) reads nan and inf so they can be rejected by
@@ -112,4 +112,4 @@ Trajectory load_trajectory(const std::filesystem::path& file) {
   return Trajectory(std::move(points));
 }
 
-}  // namespace hvss::loop
+}  // namespace hvss::scene

@@ -1,4 +1,4 @@
-#include "server/scene/scene_loader.h"
+#include "common/scene/scene_loader.h"
 
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>

@@ -1,8 +1,8 @@
-#include "server/scene/scene_meshes.h"
+#include "common/scene/scene_meshes.h"
 
 #include "common/mesh/mesh_error.h"
 #include "common/mesh/pinched_vertices.h"
-#include "server/scene/scene_error.h"
+#include "common/scene/scene_error.h"
 
 #include <spdlog/spdlog.h>
 
