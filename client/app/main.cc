@@ -7,14 +7,19 @@
 //                                     they were): ToolCommands go to an hvss-server and its
 //                                     Feedback (with the local contact model) comes back, through
 //                                     client/network/client_network.h. With --device sim the hand
-//                                     follows the scene's press_tumour path (server/loop/
+//                                     follows the scene's press_tumour path (common/scene/
 //                                     press_path.h, the same path the server's offline run uses);
-//                                     --repeat plays it over and over (loop::closed_loop).
+//                                     --repeat plays it over and over (scene::closed_loop).
 //   --mesh, --mesh-out FILE           networked: also rebuild the server's meshes from its
 //                                     keyframes and deltas (client/network/mesh_receiver.h) and
 //                                     report the receiver's counts in the summary; --mesh-out
 //                                     writes the reconstruction at the end, after waiting up to
 //                                     --mesh-wait s for the server's final mesh step.
+//   --rt-priority N, --cpu N          the servo thread's SCHED_FIFO priority (default
+//                                     realtime::kServoPriority; 0: off) with memory locked, and
+//                                     its CPU (common/realtime/realtime.h); refused where the
+//                                     process may not, said once, and the loop runs as a normal
+//                                     thread. Never with --virtual-clock (that loop never sleeps).
 // Frames: with --server, device coordinates ARE scene coordinates (m); the scene's tool start
 // (25, 5, 32) mm lies inside the PHANToM Desktop's workspace. A device-to-scene transform (offset,
 // scale, rotation) is future work.
@@ -32,11 +37,11 @@
 #include "common/cli/json_file.h"
 #include "common/cli/signal_stop.h"
 #include "common/netsim/netsim_flags.h"
+#include "common/realtime/realtime.h"
+#include "common/scene/press_path.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "common/transport/security_config.h"
-#include "server/loop/press_path.h"
-#include "server/scene/scene_loader.h"
-#include "server/scene/scene_meshes.h"
-#include "server/scene/tissue_scene.h"
 
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
@@ -73,11 +78,9 @@ Eigen::Vector3d press_and_stroke(double t) {
   return {0.020 * stroke, -0.030 * down, 0.0};
 }
 
-// The scene's press_tumour path (built from the scene exactly as the server builds it).
-hvss::loop::Trajectory scene_path(const std::string& scene_file) {
-  const auto scene = hvss::scene::load_scene(scene_file);
-  const auto meshes = hvss::scene::load_scene_meshes(scene);
-  return hvss::loop::press_tumour_path(hvss::scene::build_tissue_scene(scene, meshes));
+// The scene's press_tumour path, from its meshes (the server's offline run follows the same).
+hvss::scene::Trajectory scene_path(const hvss::v1::Scene& scene) {
+  return hvss::scene::press_tumour_path(scene, hvss::scene::load_scene_meshes(scene));
 }
 
 struct NetworkStopper {
@@ -160,6 +163,8 @@ int main(int argc, char** argv) {
                  "(docs/SECURITY.md)");
   hvss::netsim::NetsimFlags netsim_flags;
   hvss::netsim::add_netsim_flags(app, netsim_flags, {"both", "in", "out"});
+  hvss::realtime::Request realtime{.rttime = hvss::realtime::kServoRttime};
+  hvss::realtime::add_realtime_flags(app, realtime, hvss::realtime::kServoPriority, "servo thread");
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   if (!mesh_out.empty()) mesh = true;
@@ -189,6 +194,9 @@ int main(int argc, char** argv) {
   const hvss::cli::SignalStop signal_stop(stop);  // first: before any DDS or writer thread exists
 
   try {
+    // Read once: its rate sets the watchdog's period, its meshes the hand's path.
+    std::optional<hvss::v1::Scene> scene;
+    if (!scene_file.empty()) scene = hvss::scene::load_scene(scene_file);
     hvss::servo::ServoConfig config;
     config.map_enabled = !no_map;
     // Over a network the feedback can be late or stop: fade it out instead of holding it, and keep
@@ -196,28 +204,25 @@ int main(int argc, char** argv) {
     if (server && !no_guard) {
       config.watchdog_enabled = true;
       config.passivity_enabled = true;
-      if (!scene_file.empty()) {
-        config.watchdog.server_period_s =
-            1.0 / hvss::scene::load_scene(scene_file).timing().server_rate_hz();
-      }
+      if (scene) config.watchdog.server_period_s = 1.0 / scene->timing().server_rate_hz();
     }
     hvss::device::DeviceOptions device_options;
     device_options.servo_period = 1.0 / config.rate_hz;
     device_options.target = press_and_stroke;
     device_options.replay_file = replay_file;
-    if (server && !scene_file.empty()) {
+    if (server && scene) {
       const Eigen::Vector3d offset(path_offset[0], path_offset[1], path_offset[2]);
       if (!offset.allFinite()) {
         spdlog::error("--path-offset: not a finite vector");
         return hvss::cli::kUsageError;
       }
-      auto waypoints = scene_path(scene_file).waypoints();
+      auto waypoints = scene_path(*scene).waypoints();
       for (auto& w : waypoints) w.position += offset;
-      hvss::loop::Trajectory path(std::move(waypoints));
+      hvss::scene::Trajectory path(std::move(waypoints));
       device_options.sim.initial_position = path.position(0);
       if (repeat) {
-        device_options.target = [loop = hvss::loop::closed_loop(path, 1.0)](double t) {
-          return hvss::loop::repeat_position(loop, t);
+        device_options.target = [loop = hvss::scene::closed_loop(path, 1.0)](double t) {
+          return hvss::scene::repeat_position(loop, t);
         };
       } else {
         device_options.target = [path = std::move(path)](double t) { return path.position(t); };
@@ -284,7 +289,38 @@ int main(int argc, char** argv) {
     run_options.virtual_clock = virtual_clock;
     run_options.trace = trace ? &trace->ring() : nullptr;
     run_options.stop = &stop;
+    // The servo thread is this one. Every other thread (DDS, trace writer, signals) exists by
+    // now and stays normal; what the servo thread creates starts normal (SCHED_RESET_ON_FORK).
+    if (virtual_clock && realtime.priority > 0) {
+      spdlog::info("real-time: off with --virtual-clock (that loop never sleeps)");
+      realtime.priority = 0;
+    }
+    const bool device_clock = device->own_clock() != nullptr && !virtual_clock;
+    if (device_clock && (realtime.priority > 0 || realtime.cpu >= 0)) {
+      spdlog::info(
+          "real-time: the {} driver's own servo thread runs the tick; its scheduling is the "
+          "driver's (--rt-priority and --cpu do not apply; the summary reports what it ran at)",
+          device->name());
+      realtime.priority = 0;
+      realtime.cpu = -1;
+    }
+    std::optional<hvss::realtime::ScopedRealtime> rt;
+    rt.emplace(realtime, "servo thread");
+    spdlog::log(rt->report().refused.empty() ? spdlog::level::info : spdlog::level::warn, "{}",
+                hvss::realtime::describe(rt->report()));
     const auto s = hvss::servo::run(loop, run_options);
+    auto rt_report = rt->final_report();
+    rt.reset();  // back to a normal thread for the rest
+    if (s.device_clock) {
+      rt_report.thread = "device driver thread";
+      rt_report.policy = hvss::realtime::policy_name(s.tick_thread_policy);
+      rt_report.priority = s.tick_thread_priority;
+    }
+    if (rt_report.demoted)
+      spdlog::error(
+          "real-time (servo thread): demoted to SCHED_OTHER by RLIMIT_RTTIME (ran {} us without "
+          "blocking)",
+          rt_report.rttime.soft_us);
     if (trace) {  // drain, flush and close before reporting
       trace->close();
       if (!trace->error().empty()) spdlog::error("trace: {}", trace->error());
@@ -370,7 +406,8 @@ int main(int argc, char** argv) {
                              {"peak_device_force_n", s.peak_device_force_n},
                              {"variance", {s.variance.x(), s.variance.y(), s.variance.z()}},
                              {"dropped_trace_rows", s.dropped_trace_rows},
-                             {"rejected_feedback", loop.rejected_feedback()}});
+                             {"rejected_feedback", loop.rejected_feedback()},
+                             {"realtime", hvss::realtime::report_json(rt_report)}});
     }
     return 0;
   } catch (const std::exception& e) {

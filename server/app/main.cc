@@ -8,6 +8,7 @@
 #include "common/cli/command_line.h"
 #include "common/cli/json_file.h"
 #include "common/netsim/netsim_flags.h"
+#include "common/realtime/realtime.h"
 #include "common/transport/security_config.h"
 #include "server/deformation/make_deformation.h"
 #include "server/loop/offline_run.h"
@@ -15,9 +16,9 @@
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
 #include "server/network/networked_server.h"
-#include "server/scene/method_names.h"
-#include "server/scene/scene_loader.h"
-#include "server/scene/scene_meshes.h"
+#include "common/scene/method_names.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <spdlog/spdlog.h>
@@ -90,7 +91,12 @@ int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& 
          {"configured_rate_hz", scene.timing().server_rate_hz()},
          {"step_us",
           {{"median", s.step_us_median}, {"p99", s.step_us_p99}, {"max", s.step_us_max}}},
+         {"step_cpu_us",
+          {{"median", s.step_cpu_us_median},
+           {"p99", s.step_cpu_us_p99},
+           {"max", s.step_cpu_us_max}}},
          {"overruns", s.overruns},
+         {"cpu_bound_overruns", s.cpu_bound_overruns},
          {"schedule",
           {{"period_s", s.period_s},
            {"periods", s.periods},
@@ -116,7 +122,8 @@ int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& 
          {"guarded_steps", s.guarded_steps},
          {"force_limited_steps", s.force_limited_steps},
          {"dropped", s.dropped},
-         {"stopped_by_signal", s.stopped_by_signal}});
+         {"stopped_by_signal", s.stopped_by_signal},
+         {"realtime", hvss::realtime::report_json(s.realtime)}});
   }
   if (!final_mesh_file.empty()) {
     // Exact (double) positions at the step of each object's last mesh message, for checking a
@@ -183,6 +190,8 @@ int main(int argc, char** argv) {
                  "(docs/SECURITY.md)");
   hvss::netsim::NetsimFlags netsim_flags;
   hvss::netsim::add_netsim_flags(app, netsim_flags, {"both", "in", "out"});
+  hvss::realtime::add_realtime_flags(app, net.realtime, hvss::realtime::kSimulationPriority,
+                                     "networked simulation thread");
   hvss::cli::add_log_level(app, log_level);
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   if (netsim_flags.given && (offline || describe_only)) {

@@ -1,6 +1,7 @@
 #include "server/network/networked_server.h"
 
 #include "common/stats/log_histogram.h"
+#include "common/stats/thread_cpu_time.h"
 #include "common/transport/clock.h"
 #include "common/transport/mesh_codec.h"
 #include "common/transport/participant.h"
@@ -151,6 +152,9 @@ class Server {
     s.step_us_median = step_us_.quantile(0.5);
     s.step_us_p99 = step_us_.quantile(0.99);
     s.step_us_max = step_us_.max();
+    s.step_cpu_us_median = step_cpu_us_.quantile(0.5);
+    s.step_cpu_us_p99 = step_cpu_us_.quantile(0.99);
+    s.step_cpu_us_max = step_cpu_us_.max();
     s.commands_received = commands_.delivered();
     s.last_command_seq = live_.last_command_seq.load();
     for (int i = 0; i < seats_; ++i) {
@@ -264,6 +268,10 @@ class Server {
   // Simulation thread: the only user of sim_, seat_table_, inbox_.newest(), feedback_writer_ and
   // delta_writer_ while it runs.
   void simulate(int64_t t0) {
+    // First, before this thread's loop: said once, in one line.
+    realtime::ScopedRealtime rt(options_.realtime, "simulation thread");
+    spdlog::log(rt.report().refused.empty() ? spdlog::level::info : spdlog::level::warn, "{}",
+                realtime::describe(rt.report()));
     ContactStiffnessSettings stiffness_settings;
     stiffness_settings.prior_n_per_m = scene_.methods().penalty_stiffness_n_per_m();
     std::vector<ContactStiffnessEstimator> stiffness(static_cast<std::size_t>(seats_),
@@ -281,6 +289,7 @@ class Server {
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
       }
       const int64_t begin = monotonic_ns();
+      const double cpu_begin = stats::thread_cpu_seconds();
       uint64_t connected = 0;
       for (int i = 0; i < seats_; ++i) {
         const SeatEvent event = seat_table_.update(i, inbox_.newest(i), begin);
@@ -337,18 +346,29 @@ class Server {
       const int64_t end = monotonic_ns();
       const auto ns = static_cast<uint64_t>(end - begin);
       step_us_.add(static_cast<double>(ns) * 1e-3);
+      const double cpu_us = (stats::thread_cpu_seconds() - cpu_begin) * 1e6;
+      step_cpu_us_.add(cpu_us);
       live_.step_ns_sum.fetch_add(ns, std::memory_order_relaxed);
       if (ns > live_.step_ns_max.load(std::memory_order_relaxed)) {
         live_.step_ns_max.store(ns, std::memory_order_relaxed);  // single writer: no CAS needed
       }
       live_.last_command_seq.store(seat_table_.seat(0).command.seq, std::memory_order_relaxed);
       live_.steps.store(step, std::memory_order_relaxed);
-      if (schedule.finish_step(end)) live_.overruns.fetch_add(1, std::memory_order_relaxed);
+      if (schedule.finish_step(end)) {
+        live_.overruns.fetch_add(1, std::memory_order_relaxed);
+        if (cpu_us * 1e3 > static_cast<double>(period_ns_)) ++summary_.cpu_bound_overruns;
+      }
       summary_.skipped_periods = schedule.skipped();
       summary_.periods = schedule.periods();
       summary_.schedule_elapsed_s = static_cast<double>(end - t0) * 1e-9;
     }
     summary_.period_s = static_cast<double>(period_ns_) * 1e-9;
+    summary_.realtime = rt.final_report();
+    if (summary_.realtime.demoted)
+      spdlog::error(
+          "real-time (simulation thread): demoted to SCHED_OTHER by RLIMIT_RTTIME (ran {} us "
+          "without blocking: the scene cannot keep its rate)",
+          summary_.realtime.rttime.soft_us);
   }
 
   // Simulation thread; a seat changes at most a few times a session, so logging here (spdlog is
@@ -460,8 +480,9 @@ class Server {
   uint64_t mesh_events_ = 1, keyframes_ = 1;              // index of the next event
   v1::MeshKeyframe keyframe_;  // reused: a keyframe's buffers are allocated once
   std::vector<MeshStream> meshes_;
-  stats::LogHistogram step_us_;     // the whole session, in fixed memory
-  NetworkedServerSummary summary_;  // sim thread while running, then the caller
+  stats::LogHistogram step_us_;      // the whole session, in fixed memory
+  stats::LogHistogram step_cpu_us_;  // the same steps in thread CPU time (wall - CPU: waiting)
+  NetworkedServerSummary summary_;   // sim thread while running, then the caller
   LiveCounters live_;
   std::atomic<bool> stop_{false};
 };

@@ -13,7 +13,7 @@
 #include <cstdio>
 
 #include "bench/hvss_bench/hertz.h"
-#include "server/scene/scene_loader.h"
+#include "common/scene/scene_loader.h"
 #include "tests/support/reduced_size.h"
 
 namespace hvss::bench {
