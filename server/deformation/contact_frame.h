@@ -39,7 +39,7 @@ struct ContactFrame {
   // motion within the step).
   double step_s = 0;
   // Set by the server step after the deformation step, for the force step.
-  ContactReaction reaction;
+  ContactReaction reaction{};
 
   bool in_contact() const { return !contacts.empty(); }
   double max_depth() const;

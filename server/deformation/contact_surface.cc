@@ -201,8 +201,8 @@ void ContactSurfaceDeformation::hold(const ContactFrame& frame, tissue::MassPoin
     // at the gap it is heading for: its gap now minus how far it approaches the tool in one step
     // at its present speed. A tissue that follows a withdrawing tool (or a tool that slides onto
     // it) is caught within the band instead of one step late.
-    const auto v = model.velocities();
-    const double reach = band + 2 * band;  // faces up to two bands beyond the band may arrive
+    const auto velocities = model.velocities();
+    const double reach = 3 * band;  // faces up to two bands beyond the band may arrive in a step
     const auto faces = overlapping_faces(*frame.surfaces, surfaces, x, c, inside + reach);
     const auto heading = [&](const Eigen::Vector3d& velocity, const Eigen::Vector3d& n,
                              double gap) {
@@ -226,7 +226,7 @@ void ContactSurfaceDeformation::hold(const ContactFrame& frame, tissue::MassPoin
       const Eigen::Vector3d n = (face.point - c) / face.distance;
       const double gap = face.distance - target;
       Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
-      for (int j = 0; j < 3; ++j) velocity += face.barycentric[j] * v[face.nodes[j]];
+      for (int j = 0; j < 3; ++j) velocity += face.barycentric[j] * velocities[face.nodes[j]];
       const double predicted = heading(velocity, n, gap);
       const HoldLaw law = hold_law(predicted, k, band);
       if (law.stiffness == 0) continue;

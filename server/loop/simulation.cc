@@ -113,6 +113,11 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
     tool.deformation->after_tissue_step(tool.frame, tissue_.model);
     tool.frame.reaction = tool.deformation->contact_reaction();
   }
+  // In contact: the tool overlaps the tissue, or its contact pushes on it (the contact surface's
+  // hold holds faces a few tens of um outside the tool, contact_surface.h).
+  for (std::size_t i = 0; i < tools_.size(); ++i) {
+    if (tools_[i].present && tools_[i].frame.reaction.force.squaredNorm() > 0) out[i].contact = true;
+  }
   times.deformation_us += lap_us(lap);
   // Refit only what a tool can touch (the scene's tool.touches: nothing else is ever queried).
   for (int s = 0; s < static_cast<int>(tissue_.surfaces.size()); ++s) {

@@ -46,17 +46,13 @@ INSTANTIATE_TEST_SUITE_P(StabilityEnvelope, EveryMethod,
                          testing::Values("penalty", "contact_surface", "insert_spring", "paper"),
                          [](const auto& info) { return std::string(info.param); });
 
-// Outside: at the scene's tissue stiffness the contact surface with the deformable-model force is
-// stable while the tool presses and strokes, and chatters when it withdraws (the held patch lets
-// go in jumps of > 0.1 N): Table I's "moderate" stability of the contact surface.
-TEST(StabilityEnvelope, ContactSurfaceWithDeformableModelChattersOnWithdrawal) {
-  const auto pressing =
-      run_stability(scene(), method_case("contact_surface"), false, kPressAndStroke - 0.1);
-  EXPECT_TRUE(pressing.stable) << pressing.reason << " at t=" << pressing.fail_time_s;
+// At the scene's tissue stiffness the contact surface with the deformable-model force is stable
+// on the whole path, withdrawal included: the hold's law is continuous (contact_surface.h), so the
+// held patch lets go gradually instead of in jumps.
+TEST(StabilityEnvelope, ContactSurfaceWithDeformableModelLetsGoSmoothly) {
   const auto whole = run_stability(scene(), method_case("contact_surface"));
-  EXPECT_FALSE(whole.stable);
-  EXPECT_EQ(whole.reason, "oscillation");
-  EXPECT_GE(whole.fail_time_s, kPressAndStroke - 0.1);
+  EXPECT_TRUE(whole.stable) << whole.reason << " at t=" << whole.fail_time_s;
+  EXPECT_GT(whole.peak_force_n, 0.02);
 }
 
 // The penalty spring 16 x stiffer (4800 N/m) chatters at the 250 Hz server step: the force jumps

@@ -26,6 +26,28 @@ using hvss::deformation::resolve_onto_tool;
 constexpr double kRadius = 0.005;
 constexpr double kTolerance = ContactSurfaceOptions{}.tolerance;  // 1e-5 m
 
+// The hold's law (contact_surface.h): zero beyond the band, continuous with its slope at the
+// band's edge and at the contact surface, its stiffness the derivative of its force (central
+// differences), and a spring of k past the surface.
+TEST(ContactSurface, HoldLawIsContinuousAndItsStiffnessIsItsSlope) {
+  const double k = 1e5, w = 5e-5;
+  using hvss::deformation::hold_law;
+  EXPECT_EQ(hold_law(w, k, w).force, 0);
+  EXPECT_EQ(hold_law(2 * w, k, w).stiffness, 0);
+  for (double edge : {w, 0.0}) {
+    const double e = 1e-12;
+    EXPECT_NEAR(hold_law(edge - e, k, w).force, hold_law(edge + e, k, w).force, 1e-6);
+    EXPECT_NEAR(hold_law(edge - e, k, w).stiffness, hold_law(edge + e, k, w).stiffness, 1e-2);
+  }
+  for (double g : {-2e-5, -1e-6, 1e-6, 2e-5, 4.9e-5}) {
+    const double h = 1e-9;
+    const double slope = -(hold_law(g + h, k, w).force - hold_law(g - h, k, w).force) / (2 * h);
+    EXPECT_NEAR(hold_law(g, k, w).stiffness, slope, 1e-3 * k) << "gap " << g;
+    EXPECT_GE(hold_law(g, k, w).force, 0);
+  }
+  EXPECT_NEAR(hold_law(-1e-5, k, w).force - hold_law(-2e-5, k, w).force, -k * 1e-5, 1e-9);
+}
+
 TEST(ContactSurface, PressedSphereLeavesNoPenetration) {
   auto t = block_scene(10, 10, 3, 0.002, kRadius);
   const Eigen::Vector3d c(0.0103, 0.0095, 0.006 + kRadius - 0.002);

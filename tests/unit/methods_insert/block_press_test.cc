@@ -86,6 +86,8 @@ class TestPenalty final : public def::DeformationMethod {
     }
   }
   const Vector3d& total() const { return total_; }
+  // Its loads are constant over the step (no stiffness): the reaction is minus their sum.
+  def::ContactReaction contact_reaction() const override { return {total_, std::nullopt}; }
 
  private:
   double k_;
