@@ -2,9 +2,9 @@
 
 #include "common/stats/thread_cpu_time.h"
 
-#include "server/loop/simulation.h"
 #include "common/scene/method_names.h"
 #include "common/scene/scene_meshes.h"
+#include "server/loop/simulation.h"
 #include "server/scene/tissue_scene.h"
 
 #include <spdlog/spdlog.h>

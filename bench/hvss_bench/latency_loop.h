@@ -20,8 +20,8 @@
 // the simulation has a fixed period and the device steps exactly one period per write.
 
 #include "client/servo/servo_loop.h"
-#include "hvss/v1/scene.pb.h"
 #include "common/scene/scene_meshes.h"
+#include "hvss/v1/scene.pb.h"
 
 #include <Eigen/Core>
 

@@ -5,9 +5,9 @@
 #include "bench/hvss_bench/scene_run.h"
 #include "bench/hvss_bench/scene_variant.h"
 #include "common/haptics/force_variance.h"
-#include "common/stats/percentile.h"
 #include "common/scene/method_names.h"
 #include "common/scene/scene_loader.h"
+#include "common/stats/percentile.h"
 
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>

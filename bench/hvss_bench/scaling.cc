@@ -3,11 +3,11 @@
 #include "bench/hvss_bench/parallel_runs.h"
 #include "bench/hvss_bench/scene_run.h"
 #include "common/mesh/mesh_loader.h"
-#include "common/stats/percentile.h"
-#include "server/loop/press_path.h"
 #include "common/scene/method_names.h"
 #include "common/scene/scene_loader.h"
 #include "common/scene/scene_meshes.h"
+#include "common/stats/percentile.h"
+#include "server/loop/press_path.h"
 #include "server/scene/tissue_scene.h"
 
 #include <google/protobuf/text_format.h>

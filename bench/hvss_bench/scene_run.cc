@@ -1,10 +1,10 @@
 #include "bench/hvss_bench/scene_run.h"
 
+#include "common/scene/scene_meshes.h"
 #include "common/stats/thread_cpu_time.h"
 #include "server/loop/offline_run.h"
 #include "server/loop/press_path.h"
 #include "server/loop/trajectory.h"
-#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <chrono>

@@ -2,13 +2,13 @@
 
 #include "bench/hvss_bench/haptic_replay.h"
 #include "common/haptics/force_variance.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "common/stats/percentile.h"
 #include "common/stats/thread_cpu_time.h"
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
-#include "common/scene/scene_loader.h"
-#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 #include "server/tissue/solver_options.h"
 

@@ -2,10 +2,10 @@
 
 #include "common/stats/thread_cpu_time.h"
 
+#include "common/scene/scene_meshes.h"
 #include "server/deformation/insert_spring_deformation.h"
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
-#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <spdlog/spdlog.h>

@@ -15,14 +15,14 @@
 // the run time does. --csv writes one row per mesh event.
 
 #include "common/cli/command_line.h"
+#include "common/scene/method_names.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "common/stats/percentile.h"
 #include "common/transport/codec.h"
 #include "common/transport/mesh_codec.h"
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
-#include "common/scene/method_names.h"
-#include "common/scene/scene_loader.h"
-#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <fmt/format.h>

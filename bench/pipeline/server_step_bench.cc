@@ -8,11 +8,11 @@
 // Counter cpu_ms_per_sim_ms = CPU time per iteration / server period; <= 1 means real time on one
 // core.
 
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
-#include "common/scene/scene_loader.h"
-#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <benchmark/benchmark.h>

@@ -9,8 +9,8 @@
 #include "common/cli/json_file.h"
 #include "tests/support/ws_client.h"
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -68,8 +68,9 @@ void run_viewer(uint16_t port, const std::string& path, std::chrono::steady_cloc
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"hvss-view-load: scripted viewers of hvss-view that read the stream as the page does",
-               "hvss-view-load"};
+  CLI::App app{
+      "hvss-view-load: scripted viewers of hvss-view that read the stream as the page does",
+      "hvss-view-load"};
   uint16_t port = 8080;
   std::string token, summary_file, log_level = "info";
   int viewers = 20;

@@ -21,9 +21,9 @@
 // be a system call in the tick, which the servo loop never makes.
 
 #include "client/servo/servo_messages.h"
-#include "common/netsim/link_impairment.h"
 #include "common/concurrency/spsc_ring.h"
 #include "common/concurrency/triple_buffer.h"
+#include "common/netsim/link_impairment.h"
 #include "common/transport/dds_config.h"
 
 #include <array>
@@ -50,7 +50,7 @@ struct ClientNetworkOptions {
   // The seat is driven by the live client with the highest strength (topics.h): an instructor
   // takes a trainee's seat over with a higher one and hands it back by stopping.
   int32_t ownership_strength = 0;
-  uint64_t client_id = 0;  // 0: a random non-zero id
+  uint64_t client_id = 0;             // 0: a random non-zero id
   netsim::LinkImpairment impairment;  // latency injection on every topic (docs/LATENCY.md); none
 };
 

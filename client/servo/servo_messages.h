@@ -20,9 +20,9 @@ struct ToolCommand {
   std::uint32_t buttons = 0;
   // The forces of the previous tick (trace columns response, mapped, device) and the Eq. 2
   // variance of the device force up to it: what observers show of the client (wire.proto).
-  std::uint64_t forces_seq = 0;  // the tick they belong to; 0: none yet
+  std::uint64_t forces_seq = 0;                          // the tick they belong to; 0: none yet
   std::array<double, 3> response{}, mapped{}, device{};  // N
-  std::array<double, 3> device_variance{};                // N^2 per axis
+  std::array<double, 3> device_variance{};               // N^2 per axis
 };
 
 // Latest server feedback, server -> client. seq 0 means "nothing received yet".

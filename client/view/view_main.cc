@@ -89,8 +89,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--three-dir", three_dir, "Debian's three.js (libjs-three)")
       ->capture_default_str();
-  app.add_option("--nice", nice_level,
-                 "Run this much below normal CPU priority (0-19; the server and clients come first)")
+  app.add_option(
+         "--nice", nice_level,
+         "Run this much below normal CPU priority (0-19; the server and clients come first)")
       ->check(CLI::Range(0, 19))
       ->capture_default_str();
   app.add_option("--summary-json", summary_file, "Write the viewer's figures at the end");

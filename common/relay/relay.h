@@ -1,10 +1,10 @@
 #pragma once
-// hvss-relay's bridge (docs/LATENCY.md): puts any DDS participant behind a "network". Its own folder,
-// above both common/transport and common/netsim (the transport uses the delay line; the relay
-// uses both), so neither of those depends on the other's users. Every hvss topic
-// (topics.h) is read on side A and written on side B, and the other way round, each direction
-// through its own delay line per topic (transport/delayed_delivery.h, netsim/link_impairment.h),
-// so a server on domain A and a client on domain B talk as over a slow, jittery or lossy link.
+// hvss-relay's bridge (docs/LATENCY.md): puts any DDS participant behind a "network". Its own
+// folder, above both common/transport and common/netsim (the transport uses the delay line; the
+// relay uses both), so neither of those depends on the other's users. Every hvss topic (topics.h)
+// is read on side A and written on side B, and the other way round, each direction through its own
+// delay line per topic (transport/delayed_delivery.h, netsim/link_impairment.h), so a server on
+// domain A and a client on domain B talk as over a slow, jittery or lossy link.
 //
 //   side A: domain_a / session_a          side B: domain_b / session_b
 //   reader(kind) --a_to_b line--> writer(kind)       reader(kind) <--b_to_a line-- writer(kind)

@@ -1,8 +1,9 @@
 #pragma once
 // Fixed-size histogram of positive timings with log-spaced bins, for the medians and p99 the
 // programs report over a whole session. Keeping every sample would grow with the session length
-// (or, capped, describe only its first minutes); here memory is fixed at construction, add() never allocates, and a quantile is within the bin's relative resolution of
-// the nearest-rank percentile of the same samples (stats::percentile).
+// (or, capped, describe only its first minutes); here memory is fixed at construction, add() never
+// allocates, and a quantile is within the bin's relative resolution of the nearest-rank percentile
+// of the same samples (stats::percentile).
 
 #include <algorithm>
 #include <cmath>

@@ -9,6 +9,9 @@
 #include "common/cli/json_file.h"
 #include "common/netsim/netsim_flags.h"
 #include "common/realtime/realtime.h"
+#include "common/scene/method_names.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "common/transport/security_config.h"
 #include "server/deformation/make_deformation.h"
 #include "server/loop/offline_run.h"
@@ -16,9 +19,6 @@
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
 #include "server/network/networked_server.h"
-#include "common/scene/method_names.h"
-#include "common/scene/scene_loader.h"
-#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 
 #include <spdlog/spdlog.h>

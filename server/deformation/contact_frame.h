@@ -1,6 +1,7 @@
 #pragma once
-// What the preprocessing step hands to the deformation and force-feedback steps for one server
-// step: where the tool is, where it first touched (Algorithm I), and the contacts found there.
+// What one server step knows of one tool's contact: from the preprocessing, where the tool is,
+// where it first touched (Algorithm I) and the contacts found there; from the deformation step,
+// the contact's reaction, which the force-feedback step reads.
 
 #include "server/collision/collision_world.h"
 #include "server/scene/surface_table.h"

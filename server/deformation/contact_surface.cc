@@ -6,8 +6,6 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <vector>
 

@@ -22,8 +22,11 @@ void InsertSpringDeformation::apply(const ContactFrame& frame, tissue::MassPoint
   springs_.update(frame, positions);
   stiffness_ = springs_.tool_stiffness(frame.tool_centre, frame.tool_radius, positions);
   if (springs_.springs().empty()) return;
+  // applied_ keeps each load with the position it was set at, so the reaction can be read at the
+  // end of the sub-steps as the nodes felt it.
   for (const auto& [node, f] : springs_.node_forces(frame.tool_centre, positions)) {
     loads.add(node, f);
+    applied_.add(node, f, Eigen::Matrix3d::Zero(), positions[static_cast<std::size_t>(node)]);
     last_total_ += f;
   }
   // Each spring pulls its material point sum_k b_k x_k with -k (x_point - x_tool): the exact
@@ -32,19 +35,10 @@ void InsertSpringDeformation::apply(const ContactFrame& frame, tissue::MassPoint
   const double k = springs_.settings().stiffness;
   for (const InsertedSpring& s : springs_.springs()) {
     for (int c = 0; c < 3; ++c) {
-      loads.add(s.nodes[c], Eigen::Vector3d::Zero(),
-                k * s.barycentric[c] * Eigen::Matrix3d::Identity());
-    }
-  }
-  // The reaction read at the end of the sub-steps, as the nodes felt these loads.
-  for (const auto& [node, f] : springs_.node_forces(frame.tool_centre, positions)) {
-    applied_.add(node, f, Eigen::Matrix3d::Zero(), positions[static_cast<std::size_t>(node)]);
-  }
-  for (const InsertedSpring& s : springs_.springs()) {
-    for (int c = 0; c < 3; ++c) {
       const int node = s.nodes[c];
-      applied_.add(node, Eigen::Vector3d::Zero(),
-                   k * s.barycentric[c] * Eigen::Matrix3d::Identity(),
+      const Eigen::Matrix3d stiffness = k * s.barycentric[c] * Eigen::Matrix3d::Identity();
+      loads.add(node, Eigen::Vector3d::Zero(), stiffness);
+      applied_.add(node, Eigen::Vector3d::Zero(), stiffness,
                    positions[static_cast<std::size_t>(node)]);
     }
   }

@@ -12,6 +12,7 @@
 #include "hvss/v1/scene.pb.h"
 #include "server/deformation/deformation_method.h"
 #include "server/deformation/inserted_springs.h"
+#include "server/deformation/load_record.h"
 
 namespace hvss::deformation {
 

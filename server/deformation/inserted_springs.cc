@@ -173,13 +173,13 @@ Eigen::Matrix3d InsertedSprings::tool_stiffness(const Eigen::Vector3d& tool_cent
     const Eigen::Vector3d tissue = tissue_point(s, positions);
     const Eigen::Vector3d fallback =
         s.rest_normal.norm() > 0 ? Eigen::Vector3d(-s.rest_normal) : Eigen::Vector3d(0, 0, -1);
-    const Eigen::Vector3d t =
-        tool_point(s, tool_centre) -
-        frictionless_tool_point(tissue, tool_centre, tool_radius, fallback);
+    const Eigen::Vector3d t = tool_point(s, tool_centre) -
+                              frictionless_tool_point(tissue, tool_centre, tool_radius, fallback);
     const double depth = std::max(0.0, tool_radius - (tissue - tool_centre).norm());
     const double cap = std::min(settings_.release_distance, settings_.friction * depth);
     out += k * Eigen::Matrix3d::Identity();
-    if (t.norm() > 1e-12 && t.norm() >= cap * (1 - 1e-6)) out -= k * t * t.transpose() / t.squaredNorm();
+    if (t.norm() > 1e-12 && t.norm() >= cap * (1 - 1e-6))
+      out -= k * t * t.transpose() / t.squaredNorm();
   }
   return out;
 }

@@ -3,6 +3,7 @@
 // receive the reaction of the penalty force as external forces for this server step.
 
 #include "server/deformation/deformation_method.h"
+#include "server/deformation/load_record.h"
 
 namespace hvss::deformation {
 

@@ -108,15 +108,14 @@ void Simulation::step(std::span<const ToolTarget> targets, std::span<StepResult>
   int cg_iterations = 0;
   const StepHealth health = advance_tissue(cg_iterations);
   times.tissue_us = lap_us(lap);
-  for (Tool& tool : tools_) {
+  for (std::size_t i = 0; i < tools_.size(); ++i) {
+    Tool& tool = tools_[i];
     if (!tool.present) continue;
     tool.deformation->after_tissue_step(tool.frame, tissue_.model);
     tool.frame.reaction = tool.deformation->contact_reaction();
-  }
-  // In contact: the tool overlaps the tissue, or its contact pushes on it (the contact surface's
-  // hold holds faces a few tens of um outside the tool, contact_surface.h).
-  for (std::size_t i = 0; i < tools_.size(); ++i) {
-    if (tools_[i].present && tools_[i].frame.reaction.force.squaredNorm() > 0) out[i].contact = true;
+    // In contact: the tool overlaps the tissue, or its contact pushes on it (the contact
+    // surface's hold keeps faces a few tens of um outside the tool, contact_surface.h).
+    if (tool.frame.reaction.force.squaredNorm() > 0) out[i].contact = true;
   }
   times.deformation_us += lap_us(lap);
   // Refit only what a tool can touch (the scene's tool.touches: nothing else is ever queried).

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "server/scene/binding_finder.h"
 #include "common/scene/scene_error.h"
+#include "server/scene/binding_finder.h"
 
 #include <spdlog/spdlog.h>
 

@@ -3,9 +3,9 @@
 // system, bodies concatenated), the collision world over their surfaces, and the tool.
 
 #include "common/mesh/tet_mesh.h"
+#include "common/scene/scene_meshes.h"
 #include "hvss/v1/scene.pb.h"
 #include "server/collision/collision_world.h"
-#include "common/scene/scene_meshes.h"
 #include "server/scene/surface_table.h"
 #include "server/tissue/mass_point_model.h"
 

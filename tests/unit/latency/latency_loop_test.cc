@@ -91,8 +91,8 @@ TEST_F(LatencyLoopTest, GuardedLocalModelErrorAt50msWithJitterIsBelowTheFloor) {
 }
 
 // The naive strategy's failure point (without jitter): passive at 20 ms, net energy generation
-// at 100 ms (on the held contact surface it already generates some at 50 ms). The energy comes back on the withdrawal, so these two runs go on to the
-// end of the path.
+// at 100 ms (on the held contact surface it already generates some at 50 ms). The energy comes back
+// on the withdrawal, so these two runs go on to the end of the path.
 TEST_F(LatencyLoopTest, NaiveHoldIsPassiveAt20msAndGeneratesEnergyAt100ms) {
   LatencyOptions o;
   o.start_s = 1.3;

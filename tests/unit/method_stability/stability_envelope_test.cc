@@ -4,10 +4,10 @@
 // sub-steps or restored.
 
 #include "bench/hvss_bench/stability.h"
-#include "server/loop/press_path.h"
-#include "server/loop/simulation.h"
 #include "common/scene/scene_loader.h"
 #include "common/scene/scene_meshes.h"
+#include "server/loop/press_path.h"
+#include "server/loop/simulation.h"
 #include "server/scene/tissue_scene.h"
 
 #include <gtest/gtest.h>

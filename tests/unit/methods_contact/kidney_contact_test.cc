@@ -8,8 +8,8 @@
 #include "server/loop/trajectory.h"
 #include "server/scene/scene_loader.h"
 #include "server/scene/scene_meshes.h"
-#include "tests/unit/methods_contact/block_fixture.h"
 #include "tests/support/reduced_size.h"
+#include "tests/unit/methods_contact/block_fixture.h"
 
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>

@@ -2,11 +2,11 @@
 // regions start unstretched), the hilum holds, the tumour is tied to the kidney, and a press
 // along the built-in path deforms the tissue and lets it return to rest.
 
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
-#include "common/scene/scene_loader.h"
-#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
 #include "tests/support/reduced_size.h"
 

@@ -2,10 +2,10 @@
 // nothing, two tools pressing far-apart places each feel their own contact, and a tool that
 // leaves takes its loads with it.
 
-#include "server/loop/press_path.h"
-#include "server/loop/simulation.h"
 #include "common/scene/scene_loader.h"
 #include "common/scene/scene_meshes.h"
+#include "server/loop/press_path.h"
+#include "server/loop/simulation.h"
 #include "server/scene/tissue_scene.h"
 #include "tests/support/reduced_size.h"
 
