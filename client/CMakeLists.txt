@@ -19,7 +19,8 @@ add_library(hvss_client STATIC
   servo/servo_loop.cc
   servo/trace_writer.cc)
 target_include_directories(hvss_client PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hvss_client PUBLIC hvss_haptics hvss_concurrency hvss_trace Eigen3::Eigen Threads::Threads)
+target_link_libraries(hvss_client PUBLIC hvss_haptics hvss_concurrency hvss_session_values hvss_trace
+                      Eigen3::Eigen Threads::Threads)
 
 set(_hvss_openhaptics 0)
 if(HVSS_WITH_OPENHAPTICS)

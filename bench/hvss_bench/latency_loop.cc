@@ -3,10 +3,12 @@
 #include "client/device/simulated_phantom.h"
 #include "client/servo/servo_loop.h"
 #include "common/netsim/delay_line.h"
+#include "common/transport/topics.h"
+#include "common/transport/wire_values.h"
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
-#include "server/network/feedback_model.h"
 #include "server/scene/tissue_scene.h"
+#include "server/session/session.h"
 
 #include <algorithm>
 #include <chrono>
@@ -17,23 +19,6 @@ namespace hvss::bench {
 namespace {
 
 constexpr std::int64_t kServoPeriodNs = 1'000'000;  // 1 kHz, the client's rate
-
-std::array<double, 3> get(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
-// The wire model -> the servo's plain value, field for field as client/network/client_network.cc
-// converts it, so the bench renders exactly what a networked client would.
-render::LocalContactModel to_servo(const v1::LocalContactModel& w) {
-  render::LocalContactModel m;
-  m.valid = w.valid() && w.stiffness_size() == 9;
-  m.contact_point = get(w.contact_point());
-  m.normal = get(w.normal());
-  for (int i = 0; i < 9 && i < w.stiffness_size(); ++i) {
-    m.stiffness[static_cast<std::size_t>(i)] = w.stiffness(i);
-  }
-  m.reference_position = get(w.reference_position());
-  m.reference_force = get(w.reference_force());
-  return m;
-}
 
 netsim::DelayLineConfig line_config(const LatencyCase& c, const LatencyOptions& o, int direction) {
   netsim::DelayLineConfig l;
@@ -188,8 +173,6 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
   const auto wall0 = std::chrono::steady_clock::now();
   auto tissue = scene::build_tissue_scene(scene, meshes);
   const loop::Trajectory path = loop::press_tumour_path(tissue);
-  const double radius = tissue.tool.radius;
-  const Eigen::Vector3d tool_start = tissue.tool.start;
   loop::Simulation sim(scene, std::move(tissue));
 
   if (!(o.start_s >= 0) || o.start_s >= path.duration())
@@ -213,19 +196,22 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
   LineSink sink(up);
   servo::ServoLoop loop(phantom, servo_config(c.strategy, o, sim.period()), &sink);
 
-  // The server side, as server/network/networked_server.cc does it per step.
-  network::ContactStiffnessSettings stiffness_settings;
-  stiffness_settings.prior_n_per_m = scene.methods().penalty_stiffness_n_per_m();
-  stiffness_settings.source = o.stiffness_source == "secant"    ? network::StiffnessSource::secant
-                              : o.stiffness_source == "bounded" ? network::StiffnessSource::bounded
-                                                                : network::StiffnessSource::method;
-  network::ContactStiffnessEstimator stiffness(stiffness_settings);
-  v1::LocalContactModel wire_model;
+  // The server side: the session core hvss-server runs (server/session/session.h), one seat,
+  // fed and read through the same wire conversions as the processes (common/transport/
+  // wire_values.h); only DDS is left out.
+  session::SessionOptions session_options;
+  session_options.lease_ns = std::int64_t{transport::kCommandLeaseMs} * 1'000'000;
+  session_options.stiffness.source =
+      o.stiffness_source == "secant"    ? session::StiffnessSource::secant
+      : o.stiffness_source == "bounded" ? session::StiffnessSource::bounded
+                                        : session::StiffnessSource::method;
+  session::Session server(sim, scene, session_options);
   const auto server_period_ns = static_cast<std::int64_t>(std::llround(sim.period() * 1e9));
   std::int64_t next_server_ns = 0;
-  std::uint64_t server_step = 0;
-  Eigen::Vector3d pose = tool_start;  // the server's pose until a command arrives
-  servo::ToolCommand latest_command;
+  v1::ToolCommand wire_command;
+  v1::Feedback wire_feedback;
+  session::SeatCommand latest_command;
+  const session::SeatCommand* newest[1] = {nullptr};
 
   LatencyRun run;
   run.c = c;
@@ -264,31 +250,29 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
       ++round_trips;
     }
 
-    // Server steps due by now, each on the latest command delivered by its own time.
+    // Server steps due by now, each on the latest command delivered by its own time (received
+    // at its arrival, as a reader stamps it).
     while (next_server_ns <= now) {
-      while (auto cmd = up.pop_ready(next_server_ns)) latest_command = *cmd;
-      if (latest_command.seq != 0) {
-        pose = {latest_command.position[0], latest_command.position[1], latest_command.position[2]};
+      while (auto cmd = up.pop_ready(next_server_ns)) {
+        transport::to_wire(*cmd, wire_command);
+        latest_command = transport::seat_command(wire_command, next_server_ns);
+        newest[0] = &latest_command;
       }
-      const loop::StepResult r = sim.step(pose);
-      ++server_step;
+      const session::SeatStep& seat = server.step(newest, next_server_ns)[0];
+      const loop::StepResult& r = seat.result;
       if (!r.finite || !r.force.allFinite()) finite = false;
       run.max_penetration_m = std::max(run.max_penetration_m, r.penetration);
-      servo::Feedback fb;
-      fb.seq = server_step;
-      fb.command_seq = latest_command.seq;
-      fb.command_device_time_ns = latest_command.device_time_ns;
-      fb.server_time_ns = next_server_ns;
-      fb.force = {r.force.x(), r.force.y(), r.force.z()};
-      const Eigen::Matrix3d& s = stiffness.update(r);
-      network::fill_contact_model(r, s, radius, wire_model);
-      fb.model = to_servo(wire_model);
       if (o.keep_trace) {
-        const Eigen::Vector3d n = fb.model.n();
-        run.server_trace.push_back({static_cast<double>(next_server_ns) * 1e-9, latest_command.seq,
-                                    r.tool, r.force, fb.model.valid, n.dot(s * n)});
+        run.server_trace.push_back({static_cast<double>(next_server_ns) * 1e-9,
+                                    seat.present ? seat.feedback.command_seq : 0, r.tool, r.force,
+                                    seat.present && seat.feedback.model.valid,
+                                    seat.normal_stiffness});
       }
-      if (down.push(next_server_ns, fb) == netsim::PushResult::lost) ++run.feedback_lost;
+      if (seat.present) {  // a seat not (yet) present is sent nothing, as by hvss-server
+        transport::to_wire(seat.feedback, wire_feedback);
+        const servo::Feedback fb = transport::feedback(wire_feedback, seat.feedback.seq, 0);
+        if (down.push(next_server_ns, fb) == netsim::PushResult::lost) ++run.feedback_lost;
+      }
       next_server_ns += server_period_ns;
     }
   }

@@ -4,9 +4,10 @@
 //   simulated PHANToM + hand on the press_tumour path
 //     -> servo tick at 1 kHz (client/servo/servo_loop.h, the client's own code)
 //     -> ToolCommand through a delay line (client -> server, common/netsim)
-//     -> loop::Simulation::step at the scene's server rate (the real kidney scene)
-//     -> Feedback: response force + local contact model, built as server/network builds it
-//        (ContactStiffnessEstimator + fill_contact_model, then the wire -> servo conversion)
+//     -> the session core hvss-server runs (server/session/session.h: the seat and its lease,
+//        loop::Simulation::step at the scene's server rate on the real kidney scene, the stiffness
+//        estimate and the local contact model), commands and feedback through the same wire
+//        conversions as the processes (common/transport/wire_values.h)
 //     -> a delay line (server -> client) -> the servo's feedback buffer -> next tick.
 //
 // Order of events at one virtual time t (ns): feedback due by t is handed to the servo; the servo
@@ -19,8 +20,8 @@
 // the simulation has a fixed period and the device steps exactly one period per write.
 
 #include "client/servo/servo_loop.h"
-#include "hvss/v1/scene.pb.h"
 #include "common/scene/scene_meshes.h"
+#include "hvss/v1/scene.pb.h"
 
 #include <Eigen/Core>
 
@@ -57,7 +58,7 @@ struct LatencyOptions {
   double common_force_follow_s = -1;   // the map's commonForce follower; < 0: the client's default
   double common_force_hysteresis = 0;  // the estimator's mode hysteresis; < 1: the client's default
   bool limit_rendered_stiffness = true;      // client/render/stiffness_limit.h (as the client does)
-  std::string stiffness_source = "bounded";  // server/network/feedback_model.h StiffnessSource
+  std::string stiffness_source = "bounded";  // server/session/feedback_model.h StiffnessSource
   bool keep_trace = false;  // keep the per-tick servo rows and per-step server rows
 };
 

@@ -1,11 +1,11 @@
 #include "bench/hvss_bench/scene_run.h"
 
+#include "common/scene/scene_meshes.h"
 #include "common/stats/thread_cpu_time.h"
-#include "server/loop/offline_run.h"
 #include "server/loop/press_path.h"
 #include "server/loop/trajectory.h"
-#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
+#include "server/session/offline_run.h"
 
 #include <chrono>
 #include <cmath>
@@ -21,8 +21,8 @@ SceneRun run_press_tumour(v1::Scene scene, v1::DeformationMethod deformation,
   loop::Simulation sim(scene, std::move(tissue));
   SceneRun run;
   run.period = sim.period();
-  const auto summary = loop::run_offline(
-      sim, path, [&run](const loop::StepResult& r, double) { run.steps.push_back(r); });
+  const auto summary = session::run_offline(
+      sim, scene, path, [&run](const loop::StepResult& r, double) { run.steps.push_back(r); });
   run.cpu_ms = summary.cpu_ms;
   run.step_us_median = summary.step_us_median;
   run.step_us_p99 = summary.step_us_p99;

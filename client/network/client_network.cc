@@ -4,6 +4,7 @@
 #include "common/transport/clock.h"
 #include "common/transport/participant.h"
 #include "common/transport/reader.h"
+#include "common/transport/wire_values.h"
 #include "common/transport/writer.h"
 
 #include <algorithm>
@@ -20,37 +21,6 @@ namespace {
 // Send times are kept for the last kSendSlots command seqs (1 s at 1 kHz): a feedback echoing an
 // older seq has no round trip (it cannot happen with a live server).
 constexpr std::size_t kSendSlots = 1024;
-
-void set(v1::Vec3& v, const std::array<double, 3>& x) {
-  v.set_x(x[0]);
-  v.set_y(x[1]);
-  v.set_z(x[2]);
-}
-
-std::array<double, 3> get(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
-// Wire Feedback -> the servo loop's plain value (servo_messages.h).
-servo::Feedback to_servo(const transport::Sample<v1::Feedback>& s) {
-  const auto& m = s.msg;
-  servo::Feedback fb;
-  fb.seq = s.header.seq;
-  fb.command_seq = m.command_seq();
-  fb.command_device_time_ns = m.command_device_time_ns();
-  fb.server_time_ns = m.server_time_ns();
-  fb.receive_time_ns = s.recv_stamp_ns;
-  fb.force = get(m.force());
-  const auto& w = m.model();
-  auto& model = fb.model;
-  model.valid = w.valid() && w.stiffness_size() == 9;
-  model.contact_point = get(w.contact_point());
-  model.normal = get(w.normal());
-  for (int i = 0; i < 9 && i < w.stiffness_size(); ++i) {
-    model.stiffness[static_cast<std::size_t>(i)] = w.stiffness(i);
-  }
-  model.reference_position = get(w.reference_position());
-  model.reference_force = get(w.reference_force());
-  return fb;
-}
 
 uint64_t random_client_id() {
   std::random_device device;
@@ -79,7 +49,7 @@ struct ClientNetwork::Impl {
       return;
     }
     driving.store(true, std::memory_order_relaxed);
-    feedback->publish(to_servo(s));
+    feedback->publish(transport::feedback(s.msg, s.header.seq, s.recv_stamp_ns));
     const uint64_t seq = s.msg.command_seq();
     if (seq == 0 || seq == last_echoed) return;  // nothing echoed yet, or already measured
     last_echoed = seq;
@@ -161,11 +131,7 @@ void ClientNetwork::network_thread() {
       have = true;
     }
     if (have) {
-      msg.set_seq(newest.seq);
-      msg.set_device_time_ns(newest.device_time_ns);
-      set(*msg.mutable_position(), newest.position);
-      set(*msg.mutable_velocity(), newest.velocity);
-      msg.set_buttons(newest.buttons);
+      transport::to_wire(newest, msg);
       const std::size_t i = newest.seq % kSendSlots;
       impl_->sent_ns[i].store(transport::monotonic_ns(), std::memory_order_relaxed);
       impl_->sent_seq[i].store(newest.seq, std::memory_order_release);

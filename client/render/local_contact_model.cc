@@ -14,13 +14,6 @@ bool finite(const std::array<double, N>& a) {
 
 }  // namespace
 
-Eigen::Matrix3d LocalContactModel::K() const noexcept {
-  Eigen::Matrix3d k;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) k(r, c) = stiffness[static_cast<std::size_t>(3 * r + c)];
-  return k;
-}
-
 bool is_finite(const LocalContactModel& m) noexcept {
   return finite(m.contact_point) && finite(m.normal) && finite(m.stiffness) &&
          finite(m.reference_position) && finite(m.reference_force);

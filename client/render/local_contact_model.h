@@ -30,6 +30,8 @@
 // The value type is trivially copyable (std::array, not Eigen) because it crosses threads in a
 // concurrency::TripleBuffer.
 
+#include "common/session/values.h"
+
 #include <Eigen/Core>
 
 #include <array>
@@ -38,26 +40,8 @@
 
 namespace hvss::render {
 
-struct LocalContactModel {
-  bool valid = false;                          // false: no contact (the client fades to no force)
-  std::array<double, 3> contact_point{};       // p, m, on the tissue surface (informative)
-  std::array<double, 3> normal{};              // n, unit, out of the tissue
-  std::array<double, 9> stiffness{};           // K, row-major, N/m
-  std::array<double, 3> reference_position{};  // x_ref, m
-  std::array<double, 3> reference_force{};     // f_ref, N
-
-  Eigen::Vector3d p() const noexcept {
-    return {contact_point[0], contact_point[1], contact_point[2]};
-  }
-  Eigen::Vector3d n() const noexcept { return {normal[0], normal[1], normal[2]}; }
-  Eigen::Vector3d x_ref() const noexcept {
-    return {reference_position[0], reference_position[1], reference_position[2]};
-  }
-  Eigen::Vector3d f_ref() const noexcept {
-    return {reference_force[0], reference_force[1], reference_force[2]};
-  }
-  Eigen::Matrix3d K() const noexcept;  // row-major array -> matrix
-};
+// The value the server sends (common/session/values.h).
+using LocalContactModel = session::ContactModel;
 
 // Every number finite (an invalid model is checked too: it may still carry garbage).
 bool is_finite(const LocalContactModel& model) noexcept;

@@ -3,7 +3,7 @@
 // device can render (issue #5).
 //
 // The server projects the model's stiffness S = -K into the device's rated limits D
-// (server/network/feedback_model.h: 0 <= S <= D, PHANToM Desktop 1.86 / 2.35 / 1.48 N/mm). But
+// (server/session/feedback_model.h: 0 <= S <= D, PHANToM Desktop 1.86 / 2.35 / 1.48 N/mm). But
 // the client does not render f(x) = f_ref + K (x - x_ref): it renders map(f(x)), the map step of
 // Eq. 1 (common/haptics/force_map.h), whose Jacobian is up to its slope at zero
 //   s0 = 2T / (pi k c)

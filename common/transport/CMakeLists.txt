@@ -4,6 +4,7 @@ add_library(hvss_transport
   codec.cc
   dds_config.cc
   mesh_codec.cc
+  wire_values.cc
   participant.cc
   delayed_delivery.cc
   raw_endpoint.cc
@@ -11,7 +12,7 @@ add_library(hvss_transport
   topics.cc)
 target_include_directories(hvss_transport PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hvss_transport
-  PUBLIC hvss_proto hvss_netsim hvss_concurrency
+  PUBLIC hvss_proto hvss_netsim hvss_concurrency hvss_session_values
   PRIVATE hvss_envelope_idl CycloneDDS::ddsc)
 # DDS Security plugins (security_config.h): Debian ships them in libddsc0debian's own folder.
 find_path(HVSS_DDS_SECURITY_PLUGIN_DIR libdds_security_auth.so

@@ -21,7 +21,7 @@
 // over; when it stops, the seat falls back to the trainee). Its liveliness is MANUAL_BY_TOPIC
 // with a lease of kCommandLeaseMs: every command asserts it, so a client that stops writing
 // (killed, hung, unplugged) loses its seat's ownership within the lease, and the server withdraws
-// a tool whose newest command is older than that (server/network/seat_table.h).
+// a tool whose newest command is older than that (server/session/seat_table.h).
 
 #include <cstddef>
 #include <cstdint>

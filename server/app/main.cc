@@ -9,17 +9,17 @@
 #include "common/cli/json_file.h"
 #include "common/netsim/netsim_flags.h"
 #include "common/realtime/realtime.h"
+#include "common/scene/method_names.h"
+#include "common/scene/scene_loader.h"
+#include "common/scene/scene_meshes.h"
 #include "common/transport/security_config.h"
 #include "server/deformation/make_deformation.h"
-#include "server/loop/offline_run.h"
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
 #include "server/network/networked_server.h"
-#include "common/scene/method_names.h"
-#include "common/scene/scene_loader.h"
-#include "common/scene/scene_meshes.h"
 #include "server/scene/tissue_scene.h"
+#include "server/session/offline_run.h"
 
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
@@ -223,9 +223,10 @@ int main(int argc, char** argv) {
     spdlog::info("offline run: {} s at {} Hz, deformation {}, force {}", path.duration(),
                  scene.timing().server_rate_hz(), sim.deformation_name(), sim.force_name());
     std::optional<hvss::trace::TraceOutput> trace;
-    if (!trace_file.empty()) trace.emplace(trace_file, hvss::loop::offline_trace_schema());
-    const auto s = hvss::loop::run_offline(
-        sim, path, trace ? hvss::loop::trace_steps(*trace) : hvss::loop::StepObserver{});
+    if (!trace_file.empty()) trace.emplace(trace_file, hvss::session::offline_trace_schema());
+    const auto s = hvss::session::run_offline(
+        sim, scene, path,
+        trace ? hvss::session::trace_steps(*trace) : hvss::session::StepObserver{});
     if (trace) trace->flush();
     spdlog::info(
         "{} steps, {:.0f} sim ms in {:.0f} CPU ms (x{:.2f} real time), step median {:.0f} us "

@@ -1,5 +1,5 @@
 # The networked server (issue #4): the simulation loop driven over DDS (common/transport).
-add_library(hvss_server_network networked_server.cc feedback_model.cc seat_table.cc)
+add_library(hvss_server_network networked_server.cc)
 target_include_directories(hvss_server_network PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hvss_server_network PUBLIC hvss_loop hvss_transport hvss_realtime PRIVATE hvss_log
+target_link_libraries(hvss_server_network PUBLIC hvss_session hvss_transport hvss_realtime PRIVATE hvss_log
                       Threads::Threads)

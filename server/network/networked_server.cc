@@ -6,11 +6,11 @@
 #include "common/transport/mesh_codec.h"
 #include "common/transport/participant.h"
 #include "common/transport/reader.h"
+#include "common/transport/wire_values.h"
 #include "common/transport/writer.h"
-#include "server/network/feedback_model.h"
 #include "server/network/fixed_rate_schedule.h"
 #include "server/network/seat_inbox.h"
-#include "server/network/seat_table.h"
+#include "server/session/session.h"
 
 #include <spdlog/spdlog.h>
 
@@ -33,12 +33,6 @@ constexpr std::chrono::milliseconds kFinalAckTimeout{2000};
 
 timespec to_timespec(int64_t ns) {
   return {static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
-}
-
-void set(v1::Vec3& v, const Eigen::Vector3d& x) {
-  v.set_x(x.x());
-  v.set_y(x.y());
-  v.set_z(x.z());
 }
 
 // Positions of one body of the tissue model as the flat x0 y0 z0 x1 ... array mesh_codec wants.
@@ -157,7 +151,7 @@ class Server {
     s.commands_received = commands_.delivered();
     s.last_command_seq = live_.last_command_seq.load();
     for (int i = 0; i < seats_; ++i) {
-      const SeatState& st = seat_table_.seat(i);
+      const session::SeatState& st = session_.seat(i);
       s.seats.push_back({static_cast<uint32_t>(i), inbox_.delivered(i), st.joins, st.leaves,
                          st.driver_changes, st.present_steps,
                          st.present || st.joins > 0 ? st.command.seq : 0});
@@ -255,21 +249,14 @@ class Server {
     }
   }
 
-  // Simulation thread: the only user of sim_, seat_table_, inbox_.newest(), feedback_writer_ and
+  // Simulation thread: the only user of sim_, session_, inbox_.newest(), feedback_writer_ and
   // delta_writer_ while it runs.
   void simulate(int64_t t0) {
     // First, before this thread's loop: said once, in one line.
     realtime::ScopedRealtime rt(options_.realtime, "simulation thread");
     spdlog::log(rt.report().refused.empty() ? spdlog::level::info : spdlog::level::warn, "{}",
                 realtime::describe(rt.report()));
-    ContactStiffnessSettings stiffness_settings;
-    stiffness_settings.prior_n_per_m = scene_.methods().penalty_stiffness_n_per_m();
-    std::vector<ContactStiffnessEstimator> stiffness(static_cast<std::size_t>(seats_),
-                                                     ContactStiffnessEstimator(stiffness_settings));
-    const double radius = sim_.tissue().tool.radius;
-    const Eigen::Vector3d start = sim_.tissue().tool.start;
-    std::vector<loop::ToolTarget> targets(static_cast<std::size_t>(seats_), {start, false});
-    std::vector<loop::StepResult> results(static_cast<std::size_t>(seats_));
+    std::vector<const session::SeatCommand*> newest(static_cast<std::size_t>(seats_), nullptr);
     v1::Feedback fb;
     v1::MeshDelta delta;
     FixedRateSchedule schedule(t0, period_ns_);
@@ -280,50 +267,33 @@ class Server {
       }
       const int64_t begin = monotonic_ns();
       const double cpu_begin = stats::thread_cpu_seconds();
+      for (int i = 0; i < seats_; ++i) newest[static_cast<std::size_t>(i)] = inbox_.newest(i);
+      const auto seats = session_.step(newest, begin);
+      step = session_.steps();
+      // The guard's verdict is the step's, the same for every tool (loop/stability_guard.h).
+      if (session_.health() != loop::StepHealth::kOk) ++summary_.guarded_steps;
       uint64_t connected = 0;
       for (int i = 0; i < seats_; ++i) {
-        const SeatEvent event = seat_table_.update(i, inbox_.newest(i), begin);
-        const SeatState& seat = seat_table_.seat(i);
-        log_seat_event(i, event, seat);
-        targets[i] = {seat.present ? seat.command.position : start, seat.present};
-        if (seat.present) {
-          connected |= uint64_t{1} << i;
-          seat_clients_[i].store(seat.command.client_id, std::memory_order_relaxed);
-        } else if (event == SeatEvent::kLeft) {
-          stiffness[i].reset();
-        }
-      }
-      live_.connected_seats.store(connected, std::memory_order_relaxed);
-      sim_.step(targets, results);
-      ++step;
-      // The guard's verdict is the step's, the same for every tool (loop/stability_guard.h).
-      if (results[0].health != loop::StepHealth::kOk) ++summary_.guarded_steps;
-
-      for (int i = 0; i < seats_; ++i) {
-        if (!targets[i].present) continue;
-        const loop::StepResult& r = results[i];
-        const SeatCommand& command = seat_table_.seat(i).command;
+        const session::SeatStep& seat = seats[static_cast<std::size_t>(i)];
+        log_seat_event(i, seat.event, session_.seat(i));
+        if (!seat.present) continue;
+        connected |= uint64_t{1} << i;
+        seat_clients_[i].store(seat.feedback.driver_client_id, std::memory_order_relaxed);
+        const loop::StepResult& r = seat.result;
         if (!r.finite) ++summary_.non_finite_steps;
         if (r.contact) ++summary_.contact_steps;
         if (r.force_limited) ++summary_.force_limited_steps;
         summary_.peak_force_n = std::max(summary_.peak_force_n, r.force.norm());
-        fb.set_seat(static_cast<uint32_t>(i));
-        fb.set_command_seq(command.seq);
-        fb.set_command_device_time_ns(command.device_time_ns);
-        fb.set_driver_client_id(command.client_id);
-        fb.set_server_step(step);
-        set(*fb.mutable_force(), r.force);
-        const Eigen::Matrix3d& k = stiffness[i].update(r);
-        fill_contact_model(r, k, radius, *fb.mutable_model());
-        if (fb.model().valid()) {
-          const Eigen::Vector3d n = r.force.normalized();
-          const double kn = n.dot(k * n);
+        if (seat.feedback.model.valid) {
+          const double kn = seat.normal_stiffness;
           ++summary_.model_steps;
           summary_.model_normal_stiffness_mean += (kn - summary_.model_normal_stiffness_mean) /
                                                   static_cast<double>(summary_.model_steps);
           summary_.model_normal_stiffness_max = std::max(summary_.model_normal_stiffness_max, kn);
         }
-        fb.set_server_time_ns(monotonic_ns());
+        fb.set_seat(static_cast<uint32_t>(i));
+        transport::to_wire(seat.feedback, fb);
+        fb.set_server_time_ns(monotonic_ns());  // the end of the step, as sent
         if (feedback_writer_.write(static_cast<uint32_t>(i), step, fb) ==
             transport::WriteStatus::kOk) {
           ++summary_.feedback_sent;
@@ -331,6 +301,7 @@ class Server {
           ++summary_.write_failures;
         }
       }
+      live_.connected_seats.store(connected, std::memory_order_relaxed);
       publish_meshes(step, delta);
 
       const int64_t end = monotonic_ns();
@@ -342,7 +313,7 @@ class Server {
       if (ns > live_.step_ns_max.load(std::memory_order_relaxed)) {
         live_.step_ns_max.store(ns, std::memory_order_relaxed);  // single writer: no CAS needed
       }
-      live_.last_command_seq.store(seat_table_.seat(0).command.seq, std::memory_order_relaxed);
+      live_.last_command_seq.store(session_.seat(0).command.seq, std::memory_order_relaxed);
       live_.steps.store(step, std::memory_order_relaxed);
       if (schedule.finish_step(end)) {
         live_.overruns.fetch_add(1, std::memory_order_relaxed);
@@ -363,19 +334,19 @@ class Server {
 
   // Simulation thread; a seat changes at most a few times a session, so logging here (spdlog is
   // synchronous) costs nothing that matters.
-  void log_seat_event(int seat, SeatEvent event, const SeatState& s) {
+  void log_seat_event(int seat, session::SeatEvent event, const session::SeatState& s) {
     switch (event) {
-      case SeatEvent::kNone:
+      case session::SeatEvent::kNone:
         return;
-      case SeatEvent::kJoined:
+      case session::SeatEvent::kJoined:
         spdlog::info("seat {}: client {:016x} joined; its tool enters the scene", seat,
                      s.command.client_id);
         return;
-      case SeatEvent::kLeft:
+      case session::SeatEvent::kLeft:
         spdlog::warn("seat {}: no command for {} ms (client {:016x} gone): tool withdrawn", seat,
                      transport::kCommandLeaseMs, s.command.client_id);
         return;
-      case SeatEvent::kDriverChanged:
+      case session::SeatEvent::kDriverChanged:
         spdlog::info("seat {}: now driven by client {:016x}", seat, s.command.client_id);
         return;
     }
@@ -450,7 +421,9 @@ class Server {
   transport::Participant participant_;
   int seats_;
   SeatInbox inbox_;  // before commands_: its callback fills the inbox
-  SeatTable seat_table_{seats_, int64_t{transport::kCommandLeaseMs} * 1'000'000};
+  // The session core (server/session/session.h); the simulation thread's while it runs.
+  session::Session session_{
+      sim_, scene_, {.lease_ns = int64_t{transport::kCommandLeaseMs} * 1'000'000}};
   std::unique_ptr<std::atomic<uint64_t>[]> seat_clients_;  // sim thread -> status thread
   transport::Reader<v1::ToolCommand> commands_;
   transport::Writer<v1::Feedback> feedback_writer_;

@@ -1,8 +1,9 @@
 #pragma once
-// The networked server (issue #4): the simulation at the scene's fixed rate, driven by the seats'
-// ToolCommands over DDS, publishing Feedback every step, SessionStatus every second and the
-// deformable objects' meshes (a keyframe per object at start and every keyframe_interval_s, so a
-// late joiner or a receiver that lost a delta resynchronises; deltas at mesh_rate_hz between).
+// The networked server (issue #4): a DDS adapter around the session core (server/session/
+// session.h) at the scene's fixed rate, driven by the seats' ToolCommands over DDS, publishing
+// Feedback every step, SessionStatus every second and the deformable objects' meshes (a keyframe
+// per object at start and every keyframe_interval_s, so a late joiner or a receiver that lost a
+// delta resynchronises; deltas at mesh_rate_hz between).
 // When the run ends, a last keyframe brings every object to the final step (in sync or not), and
 // SessionStatus SESSION_STOPPING carries that step: a receiver that has reached it holds the
 // server's final mesh within the codec's bound (summary.final_meshes, mesh_error_bound_m). The
@@ -14,12 +15,11 @@
 //  * the simulation thread runs SCHED_FIFO (options.realtime, common/realtime/realtime.h; below
 //    the client's servo thread, refused and reported where the process may not), wakes at
 //    absolute deadlines (clock_nanosleep TIMER_ABSTIME on CLOCK_MONOTONIC,
-//    fixed_rate_schedule.h), takes the newest pose of every seat (seat_inbox.h;
-//    one seat per tool of the Simulation, a seat without a command within the lease has no tool
-//    in the scene: seat_table.h), steps, writes each present seat's Feedback (with the local
-//    contact model of feedback_model.h) and, every few steps, MeshDeltas. It is the only thread
-//    touching the Simulation. An overrun skips whole missed periods (no catch-up burst) and is
-//    counted;
+//    fixed_rate_schedule.h), takes the newest command of every seat (seat_inbox.h), runs one
+//    step of the session core (server/session/session.h: seats and their lease, the Simulation,
+//    the local contact model), writes each present seat's Feedback (common/transport/
+//    wire_values.h) and, every few steps, MeshDeltas. It is the only thread touching the
+//    Simulation. An overrun skips whole missed periods (no catch-up burst) and is counted;
 //  * the calling thread waits for SIGINT/SIGTERM with sigtimedwait (no handler, so nothing runs in
 //    signal context), logs a status line and writes SessionStatus every second, and ends the run.
 // The caller must have blocked `signals` in every thread (pthread_sigmask before any thread, DDS's
@@ -97,7 +97,8 @@ struct NetworkedServerSummary {
   double mesh_error_bound_m = 0;  // per component: max(scale / 2, threshold) (mesh_codec.h)
   std::vector<FinalMesh> final_meshes;
   uint64_t contact_steps = 0;
-  // n^T S n of the local contact models sent (feedback_model.h), over the steps with a valid one.
+  // n^T S n of the local contact models sent (server/session/feedback_model.h), over the steps
+  // with a valid one.
   uint64_t model_steps = 0;
   double model_normal_stiffness_mean = 0, model_normal_stiffness_max = 0;  // N/m
   double peak_force_n = 0;

@@ -5,8 +5,9 @@
 // counted (unknown_seat), never applied.
 
 #include "common/concurrency/triple_buffer.h"
+#include "common/session/values.h"
 #include "common/transport/reader.h"
-#include "server/network/seat_table.h"
+#include "common/transport/wire_values.h"
 
 #include <atomic>
 #include <cstdint>
@@ -18,7 +19,7 @@ class SeatInbox {
  public:
   explicit SeatInbox(int seats)
       : seats_(seats),
-        slots_(std::make_unique<concurrency::TripleBuffer<SeatCommand>[]>(
+        slots_(std::make_unique<concurrency::TripleBuffer<session::SeatCommand>[]>(
             static_cast<std::size_t>(seats))),
         delivered_(std::make_unique<std::atomic<uint64_t>[]>(static_cast<std::size_t>(seats))) {}
 
@@ -29,19 +30,15 @@ class SeatInbox {
       unknown_seat_.fetch_add(1, std::memory_order_relaxed);
       return;
     }
-    SeatCommand& c = slots_[seat].back();
-    const auto& p = s.msg.position();
-    c.position = {p.x(), p.y(), p.z()};
-    c.seq = s.msg.seq();
-    c.device_time_ns = s.msg.device_time_ns();
-    c.receive_ns = s.recv_stamp_ns;
-    c.client_id = s.msg.client_id();
+    slots_[seat].back() = transport::seat_command(s.msg, s.recv_stamp_ns);
     slots_[seat].publish();
     delivered_[seat].fetch_add(1, std::memory_order_relaxed);
   }
 
   // Simulation thread only: the seat's newest command, or nullptr before its first.
-  const SeatCommand* newest(int seat) { return slots_[static_cast<std::size_t>(seat)].read(); }
+  const session::SeatCommand* newest(int seat) {
+    return slots_[static_cast<std::size_t>(seat)].read();
+  }
 
   uint64_t delivered(int seat) const {
     return delivered_[static_cast<std::size_t>(seat)].load(std::memory_order_relaxed);
@@ -51,7 +48,7 @@ class SeatInbox {
 
  private:
   int seats_;
-  std::unique_ptr<concurrency::TripleBuffer<SeatCommand>[]> slots_;
+  std::unique_ptr<concurrency::TripleBuffer<session::SeatCommand>[]> slots_;
   std::unique_ptr<std::atomic<uint64_t>[]> delivered_;
   std::atomic<uint64_t> unknown_seat_{0};
 };

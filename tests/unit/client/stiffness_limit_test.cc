@@ -11,6 +11,7 @@
 
 namespace {
 
+using hvss::render::evaluate;
 using hvss::render::limit_stiffness;
 using hvss::render::plane_model;
 using hvss::render::stiffness_fraction;

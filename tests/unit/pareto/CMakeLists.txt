@@ -6,5 +6,5 @@ set(bench ${PROJECT_SOURCE_DIR}/bench/hvss_bench)
 hvss_add_test(NAME pareto_test
   SOURCES pareto_test.cc ${bench}/pareto_front.cc ${bench}/reference.cc ${bench}/scene_variant.cc
           ${bench}/scene_run.cc
-  LIBS hvss_loop hvss_cli nlohmann_json::nlohmann_json
+  LIBS hvss_session hvss_cli nlohmann_json::nlohmann_json
   LABELS unit)

@@ -2,6 +2,7 @@
 hvss_add_test(NAME transport_codec_test
   SOURCES
     codec_test.cc
+    wire_values_test.cc
     dds_config_test.cc
     mesh_codec_test.cc
     security_config_test.cc
@@ -20,13 +21,11 @@ hvss_add_test(NAME transport_test
   LABELS integration
   TIMEOUT 120)
 
-# The network sides' pure logic (no DDS): the server's fixed-rate schedule and local contact
-# model stiffness, the client's mesh receiver.
+# The network sides' pure logic (no DDS): the server's fixed-rate schedule, the client's mesh
+# receiver.
 hvss_add_test(NAME network_logic_test
   SOURCES
-    feedback_model_test.cc
     fixed_rate_schedule_test.cc
     mesh_receiver_test.cc
-    seat_table_test.cc
   LIBS hvss_server_network hvss_client_network
   LABELS unit)

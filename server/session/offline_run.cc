@@ -1,4 +1,6 @@
-#include "server/loop/offline_run.h"
+#include "server/session/offline_run.h"
+
+#include "server/session/session.h"
 
 #include "common/stats/percentile.h"
 #include "common/stats/thread_cpu_time.h"
@@ -7,10 +9,11 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <vector>
 
-namespace hvss::loop {
+namespace hvss::session {
 
 trace::TraceSchema offline_trace_schema() {
   return {"server_offline",
@@ -21,7 +24,7 @@ trace::TraceSchema offline_trace_schema() {
 
 StepObserver trace_steps(trace::TraceOutput& out) {
   constexpr double kFlushPeriod = 0.1;  // s of simulated time
-  return [&out, next_flush = kFlushPeriod](const StepResult& r, double us) mutable {
+  return [&out, next_flush = kFlushPeriod](const loop::StepResult& r, double us) mutable {
     const std::array<double, 11> row{r.time,
                                      r.tool.x(),
                                      r.tool.y(),
@@ -41,24 +44,32 @@ StepObserver trace_steps(trace::TraceOutput& out) {
   };
 }
 
-OfflineSummary run_offline(Simulation& sim, const Trajectory& path, const StepObserver& observe) {
+OfflineSummary run_offline(loop::Simulation& sim, const v1::Scene& scene,
+                           const loop::Trajectory& path, const StepObserver& observe) {
   OfflineSummary out;
   const long steps = static_cast<long>(std::ceil(path.duration() / sim.period() - 1e-9));
   std::vector<double> step_us;
   step_us.reserve(static_cast<std::size_t>(steps));
+  Session session(sim, scene);
+  SeatCommand command;
+  std::vector<const SeatCommand*> newest(static_cast<std::size_t>(sim.tool_count()), nullptr);
+  newest[0] = &command;
   const double cpu_start = stats::thread_cpu_seconds();
   for (long i = 0; i < steps; ++i) {
-    // The tool is where the path is at the end of this step.
-    const Eigen::Vector3d target = path.position(static_cast<double>(i + 1) * sim.period());
+    // The tool is where the path is at the end of this step; the command arrives as it is used.
+    const double t = static_cast<double>(i + 1) * sim.period();
+    command.position = path.position(t);
+    command.seq = static_cast<std::uint64_t>(i + 1);
+    command.device_time_ns = command.receive_ns = std::llround(t * 1e9);
     const auto t0 = std::chrono::steady_clock::now();
-    const StepResult r = sim.step(target);
+    const loop::StepResult& r = session.step(newest, command.receive_ns)[0].result;
     const double us =
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     step_us.push_back(us);
     out.peak_force_n = std::max(out.peak_force_n, r.force.norm());
     out.max_penetration_m = std::max(out.max_penetration_m, r.penetration);
     if (!r.finite) ++out.non_finite_steps;
-    if (r.health != StepHealth::kOk) ++out.guarded_steps;
+    if (r.health != loop::StepHealth::kOk) ++out.guarded_steps;
     if (r.force_limited) ++out.force_limited_steps;
     if (observe) observe(r, us);
   }
@@ -74,4 +85,4 @@ OfflineSummary run_offline(Simulation& sim, const Trajectory& path, const StepOb
   return out;
 }
 
-}  // namespace hvss::loop
+}  // namespace hvss::session

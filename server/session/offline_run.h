@@ -1,14 +1,17 @@
 #pragma once
-// Runs a simulation against a scripted tool path with no network, as fast as it can, and measures
-// what matters: CPU time of this thread per simulated millisecond and per-step time.
+// Runs a simulation against a scripted tool path with no network, as fast as it can, through the
+// session core (session.h: the scripted path is seat 0's commands, so the step is the one the
+// networked server runs, local contact model included), and measures what matters: CPU time of
+// this thread per simulated millisecond and per-step time.
 
 #include "common/trace/trace_output.h"
+#include "hvss/v1/scene.pb.h"
 #include "server/loop/simulation.h"
 #include "server/loop/trajectory.h"
 
 #include <functional>
 
-namespace hvss::loop {
+namespace hvss::session {
 
 struct OfflineSummary {
   long steps = 0;
@@ -25,11 +28,12 @@ struct OfflineSummary {
 };
 
 // Called after every step with its result and its wall time (µs).
-using StepObserver = std::function<void(const StepResult&, double step_us)>;
+using StepObserver = std::function<void(const loop::StepResult&, double step_us)>;
 
-// Steps `sim` along `path` to its end; `observe` (optional) sees every step.
-OfflineSummary run_offline(Simulation& sim, const Trajectory& path,
-                           const StepObserver& observe = {});
+// Steps `sim` (of `scene`, one tool) along `path` to its end; `observe` (optional) sees every
+// step.
+OfflineSummary run_offline(loop::Simulation& sim, const v1::Scene& scene,
+                           const loop::Trajectory& path, const StepObserver& observe = {});
 
 // The offline trace's columns: time_s, tool_x/y/z_m, contact, force_x/y/z_n, penetration_m,
 // step_us, cg_iterations.
@@ -39,4 +43,4 @@ trace::TraceSchema offline_trace_schema();
 // simulated time, so a killed run keeps its trace up to the last flush.
 StepObserver trace_steps(trace::TraceOutput& out);
 
-}  // namespace hvss::loop
+}  // namespace hvss::session

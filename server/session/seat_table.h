@@ -9,24 +9,15 @@
 // (loop::ToolTarget::present = false): its loads vanish and the tissue it held springs back.
 // A seat comes back with the next fresh command, from any client.
 //
-// Pure logic on the sim thread (no DDS, no clock of its own), so tests drive it with made-up
-// stamps.
+// Pure logic on the simulation thread (no DDS, no clock of its own), so tests drive it with
+// made-up stamps.
 
-#include <Eigen/Core>
+#include "common/session/values.h"
 
 #include <cstdint>
 #include <vector>
 
-namespace hvss::network {
-
-// The newest command of one seat as the transport delivered it.
-struct SeatCommand {
-  Eigen::Vector3d position{0, 0, 0};  // tool centre, m
-  uint64_t seq = 0;
-  int64_t device_time_ns = 0;
-  int64_t receive_ns = 0;  // CLOCK_MONOTONIC when it arrived here
-  uint64_t client_id = 0;  // ToolCommand.client_id
-};
+namespace hvss::session {
 
 struct SeatState {
   bool present = false;
@@ -57,4 +48,4 @@ class SeatTable {
   int64_t lease_ns_;
 };
 
-}  // namespace hvss::network
+}  // namespace hvss::session

@@ -1,16 +1,16 @@
-// server/network/feedback_model.h: the local contact model's stiffness is the force method's own
+// server/session/feedback_model.h: the local contact model's stiffness is the force method's own
 // local stiffness (least-squares secant over the tool's motion), symmetric, positive
 // semidefinite and within the device's limits.
 #include <gtest/gtest.h>
 
-#include "server/network/feedback_model.h"
+#include "server/session/feedback_model.h"
 
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
 #include <random>
 
-namespace hvss::network {
+namespace hvss::session {
 namespace {
 
 const Eigen::Vector3d kDevice{1860.0, 2350.0, 1480.0};
@@ -212,7 +212,7 @@ TEST(ContactStiffness, BoundedSendsTheSecantCappedByTheMethodsTangent) {
   EXPECT_TRUE(est.update(r).allFinite());
 }
 
-TEST(FillContactModel, ValidContactCarriesMinusTheStiffness) {
+TEST(ContactModelOfAStep, ValidContactCarriesMinusTheStiffness) {
   loop::StepResult r;
   r.contact = true;
   r.tool = {0.025, 0.005, 0.02};
@@ -221,29 +221,27 @@ TEST(FillContactModel, ValidContactCarriesMinusTheStiffness) {
   Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
   s(2, 2) = 700;
   s(0, 0) = 100;
-  v1::LocalContactModel m;
-  fill_contact_model(r, s, 0.005, m);
-  ASSERT_TRUE(m.valid());
-  ASSERT_EQ(m.stiffness_size(), 9);
-  for (int i = 0; i < 9; ++i) EXPECT_EQ(m.stiffness(i), -s(i / 3, i % 3)) << i;
-  EXPECT_DOUBLE_EQ(m.normal().z(), 1.0);
-  EXPECT_DOUBLE_EQ(m.reference_force().z(), 0.8);
-  EXPECT_DOUBLE_EQ(m.reference_position().z(), 0.02);
-  EXPECT_NEAR(m.contact_point().z(), 0.02 - 0.004, 1e-15);
+  const ContactModel m = contact_model(r, s, 0.005);
+  ASSERT_TRUE(m.valid);
+  for (int i = 0; i < 9; ++i)
+    EXPECT_EQ(m.stiffness[static_cast<std::size_t>(i)], -s(i / 3, i % 3)) << i;
+  EXPECT_DOUBLE_EQ(m.normal[2], 1.0);
+  EXPECT_DOUBLE_EQ(m.reference_force[2], 0.8);
+  EXPECT_DOUBLE_EQ(m.reference_position[2], 0.02);
+  EXPECT_NEAR(m.contact_point[2], 0.02 - 0.004, 1e-15);
 }
 
-TEST(FillContactModel, NoContactOrNoForceIsInvalidWithNineZeros) {
-  v1::LocalContactModel m;
+TEST(ContactModelOfAStep, NoContactOrNoForceIsInvalidWithZeroStiffness) {
   loop::StepResult r;
   r.tool = {0.01, 0.02, 0.03};
-  fill_contact_model(r, Eigen::Matrix3d::Identity(), 0.005, m);
-  EXPECT_FALSE(m.valid());
-  ASSERT_EQ(m.stiffness_size(), 9);
-  for (double k : m.stiffness()) EXPECT_EQ(k, 0.0);
+  ContactModel m = contact_model(r, Eigen::Matrix3d::Identity(), 0.005);
+  EXPECT_FALSE(m.valid);
+  for (double k : m.stiffness) EXPECT_EQ(k, 0.0);
+  EXPECT_EQ(m.reference_force, (std::array<double, 3>{0, 0, 0}));
   r.contact = true;  // in contact but no force: no direction
-  fill_contact_model(r, Eigen::Matrix3d::Identity(), 0.005, m);
-  EXPECT_FALSE(m.valid());
+  m = contact_model(r, Eigen::Matrix3d::Identity(), 0.005);
+  EXPECT_FALSE(m.valid);
 }
 
 }  // namespace
-}  // namespace hvss::network
+}  // namespace hvss::session

@@ -1,15 +1,15 @@
-// The server's seat bookkeeping (server/network/seat_table.h) on made-up stamps: a seat's tool is
+// The server's seat bookkeeping (server/session/seat_table.h) on made-up stamps: a seat's tool is
 // present exactly while its newest command is younger than the lease; joins, leaves and driver
 // changes are counted once each.
-#include "server/network/seat_table.h"
+#include "server/session/seat_table.h"
 
 #include <gtest/gtest.h>
 
 namespace {
 
-using hvss::network::SeatCommand;
-using hvss::network::SeatEvent;
-using hvss::network::SeatTable;
+using hvss::session::SeatCommand;
+using hvss::session::SeatEvent;
+using hvss::session::SeatTable;
 
 constexpr int64_t kMs = 1'000'000;
 

@@ -1,7 +1,7 @@
 #pragma once
-// The local contact model the server sends with each Feedback (proto hvss.v1.LocalContactModel),
-// built from one server step's result so the client can render the contact at 1 kHz between two
-// server steps (client/render/local_contact_model.h evaluates it):
+// The local contact model the server sends with each Feedback (session::ContactModel, on the wire
+// hvss.v1.LocalContactModel), built from one server step's result so the client can render the
+// contact at 1 kHz between two server steps (client/render/local_contact_model.h evaluates it):
 //   f(x) = f_ref + K (x - x_ref),   K = -S
 // with
 //   x_ref = the tool centre the step used, f_ref = the step's response force,
@@ -52,12 +52,12 @@
 //    the stiffness felt.
 // The estimator resets whenever the contact is lost, so a new contact starts from the prior.
 
-#include "hvss/v1/wire.pb.h"
+#include "common/session/values.h"
 #include "server/loop/simulation.h"
 
 #include <Eigen/Core>
 
-namespace hvss::network {
+namespace hvss::session {
 
 // Which stiffness the model carries (see "Where S comes from" above).
 enum class StiffnessSource {
@@ -107,8 +107,8 @@ class ContactStiffnessEstimator {
 // Below this force magnitude the direction is noise: no valid contact model.
 inline constexpr double kMinContactForceN = 1e-6;
 
-// Fills `out` (reused across steps: no allocation after the first call) with K = -stiffness.
-void fill_contact_model(const loop::StepResult& step, const Eigen::Matrix3d& stiffness,
-                        double tool_radius_m, v1::LocalContactModel& out);
+// The model of one step with K = -stiffness (invalid without a contact force).
+ContactModel contact_model(const loop::StepResult& step, const Eigen::Matrix3d& stiffness,
+                           double tool_radius_m);
 
-}  // namespace hvss::network
+}  // namespace hvss::session

@@ -1,8 +1,8 @@
-#include "server/network/seat_table.h"
+#include "server/session/seat_table.h"
 
 #include <stdexcept>
 
-namespace hvss::network {
+namespace hvss::session {
 
 SeatTable::SeatTable(int seats, int64_t lease_ns)
     : seats_(static_cast<std::size_t>(seats)), lease_ns_(lease_ns) {
@@ -38,4 +38,4 @@ int SeatTable::present_count() const {
   return n;
 }
 
-}  // namespace hvss::network
+}  // namespace hvss::session

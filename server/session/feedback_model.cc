@@ -1,4 +1,4 @@
-#include "server/network/feedback_model.h"
+#include "server/session/feedback_model.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -6,14 +6,10 @@
 #include <algorithm>
 #include <cmath>
 
-namespace hvss::network {
+namespace hvss::session {
 namespace {
 
-void set(v1::Vec3& v, const Eigen::Vector3d& x) {
-  v.set_x(x.x());
-  v.set_y(x.y());
-  v.set_z(x.z());
-}
+std::array<double, 3> arr(const Eigen::Vector3d& x) { return {x.x(), x.y(), x.z()}; }
 
 bool valid_contact(const loop::StepResult& step) {
   return step.contact && step.force.allFinite() && step.force.norm() > kMinContactForceN;
@@ -87,29 +83,24 @@ const Eigen::Matrix3d& ContactStiffnessEstimator::update(const loop::StepResult&
   return s_;
 }
 
-void fill_contact_model(const loop::StepResult& step, const Eigen::Matrix3d& stiffness,
-                        double tool_radius_m, v1::LocalContactModel& out) {
-  const bool valid = valid_contact(step) && stiffness.allFinite();
-  out.set_valid(valid);
-  // Always 9 entries (the wire check accepts 0 or 9); the buffer is reused.
-  if (out.stiffness_size() != 9) {
-    out.clear_stiffness();
-    for (int i = 0; i < 9; ++i) out.add_stiffness(0.0);
+ContactModel contact_model(const loop::StepResult& step, const Eigen::Matrix3d& stiffness,
+                           double tool_radius_m) {
+  ContactModel out;
+  out.valid = valid_contact(step) && stiffness.allFinite();
+  out.reference_position = arr(step.tool);
+  if (!out.valid) {
+    out.contact_point = arr(step.tool);
+    return out;  // zero normal, stiffness and force
   }
-  set(*out.mutable_reference_position(), step.tool);
-  set(*out.mutable_reference_force(), valid ? step.force : Eigen::Vector3d::Zero());
-  if (!valid) {
-    set(*out.mutable_normal(), Eigen::Vector3d::Zero());
-    set(*out.mutable_contact_point(), step.tool);
-    for (int i = 0; i < 9; ++i) out.set_stiffness(i, 0.0);
-    return;
-  }
+  out.reference_force = arr(step.force);
   const Eigen::Vector3d n = step.force.normalized();
-  set(*out.mutable_normal(), n);
-  set(*out.mutable_contact_point(), step.tool - n * (tool_radius_m - step.penetration));
+  out.normal = arr(n);
+  out.contact_point = arr(step.tool - n * (tool_radius_m - step.penetration));
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out.set_stiffness(3 * r + c, -stiffness(r, c));
+    for (int c = 0; c < 3; ++c)
+      out.stiffness[static_cast<std::size_t>(3 * r + c)] = -stiffness(r, c);
   }
+  return out;
 }
 
-}  // namespace hvss::network
+}  // namespace hvss::session
