@@ -167,6 +167,21 @@ double rms_error_rel(const std::vector<Eigen::Vector3d>& run,
   return peak > 0 ? rms / peak : (rms > 0 ? INFINITY : 0.0);
 }
 
+double rms_error_contact_rel(const std::vector<Eigen::Vector3d>& run,
+                             const std::vector<Eigen::Vector3d>& reference,
+                             double contact_fraction) {
+  const std::size_t n = std::min(run.size(), reference.size());
+  double peak = 0;
+  for (std::size_t i = 0; i < n; ++i) peak = std::max(peak, reference[i].norm());
+  double error = 0, force = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (peak == 0 || reference[i].norm() < contact_fraction * peak) continue;
+    error += (run[i] - reference[i]).squaredNorm();
+    force += reference[i].squaredNorm();
+  }
+  return force > 0 ? std::sqrt(error / force) : 0.0;
+}
+
 LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& meshes,
                             const LatencyCase& c, const LatencyOptions& o,
                             const VerdictRules& rules) {
@@ -294,8 +309,10 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
   //  nan         a non-finite force or tissue state (or a packet the servo had to reject);
   //  force_limit the force sits at the ceiling of the pipeline (the map's T, or the device's
   //              peak force without the map) for limit_time_s: a runaway clipped by saturation;
-  //  energy      the port ended with net energy generated (E < -tolerance): the virtual side gave
-  //              the hand more than it took, the signature of an active (delayed) wall;
+  //  energy      the port's running energy went below -tolerance at some tick (its minimum over
+  //              the run, not its final value, which a passivity controller drives back to ~0):
+  //              the virtual side gave the hand more than it took up to then, the signature of an
+  //              active (delayed) wall;
   //  oscillation the tool bounces (more contact episodes than the one touch of the path), or |F|
   //              swings by a quarter of its peak more often than a press / stroke / release can
   //              explain: a limit cycle. (Small ripple from stroking over the mesh is not one.)
@@ -306,7 +323,7 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
   };
   if (!finite || loop.rejected_feedback() > 0) fail("nan");
   if (run.force_limit_s >= rules.limit_time_s) fail("force_limit");
-  if (run.energy_j < -rules.energy_tolerance_j) fail("energy");
+  if (run.min_energy_j < -rules.energy_tolerance_j) fail("energy");
   if (run.force_swings > rules.max_swings || run.contact_episodes > rules.max_episodes)
     fail("oscillation");
   run.stable = reason.empty();

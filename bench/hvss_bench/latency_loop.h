@@ -77,9 +77,12 @@ struct LatencyRun {
   bool stable = true;
   std::string reason;        // "ok", or the failed criteria joined by '+'
   double rms_error_rel = 0;  // filled by the sweep (needs the 0-ms run of the same strategy)
+  // The same over the ticks in contact (rms_error_contact), relative to the reference's RMS force
+  // over those ticks: how wrong the felt force is while there is one.
+  double rms_error_contact_rel = 0;
   Eigen::Vector3d variance = Eigen::Vector3d::Zero();  // Eq. 2 of the device force, N^2
   double energy_j = 0;           // passivity-observer energy at the device port at the end, J
-  double min_energy_j = 0;       // its minimum over the run, J
+  double min_energy_j = 0;       // its minimum over the run, J (what the verdict reads)
   double peak_force_n = 0;       // device force
   double max_penetration_m = 0;  // deepest tool penetration over the server steps
   // Diagnostics behind the verdict.
@@ -98,7 +101,7 @@ struct LatencyRun {
 struct VerdictRules {
   double limit_fraction = 0.95;      // |F| >= this x the force ceiling counts as "at the limit"
   double limit_time_s = 0.1;         // ... for this long in one stretch
-  double energy_tolerance_j = 1e-4;  // final port energy below -this: net energy generation
+  double energy_tolerance_j = 1e-4;  // running port energy below -this: energy generated
   double swing_fraction = 0.25;      // swing hysteresis, fraction of the run's peak force
   double swing_floor_n = 0.05;       // ... but at least this
   int max_swings = 12;               // more |F| reversals than this: oscillation
@@ -115,5 +118,10 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
 // RMS over ticks of |F - F_ref| (common length) divided by the reference's peak force.
 double rms_error_rel(const std::vector<Eigen::Vector3d>& run,
                      const std::vector<Eigen::Vector3d>& reference);
+// Over the ticks where the reference is in contact (|F_ref| >= contact_fraction x its peak):
+// RMS of |F - F_ref| divided by the RMS of |F_ref| over the same ticks. 0 with no such tick.
+double rms_error_contact_rel(const std::vector<Eigen::Vector3d>& run,
+                             const std::vector<Eigen::Vector3d>& reference,
+                             double contact_fraction = 0.02);
 
 }  // namespace hvss::bench

@@ -67,10 +67,10 @@ std::vector<LatencyRun> run_sweep(const v1::Scene& scene, const std::vector<Late
         const auto& r = runs[i];
         spdlog::info(
             "latency {}/{}: {} delay {:g} ms jitter {:g} ms loss {:g}: {} ({}), peak {:.3f} N, "
-            "E {:.2e} J, swings {}, episodes {}, round trip {:.1f} ms, {:.1f} s",
+            "E {:.2e} J (min {:.2e}), swings {}, episodes {}, round trip {:.1f} ms, {:.1f} s",
             i + 1, all.size(), to_string(r.c.strategy), r.c.delay_s * 1e3, r.c.jitter_s * 1e3,
             r.c.loss, r.stable ? "stable" : "UNSTABLE", r.reason, r.peak_force_n, r.energy_j,
-            r.force_swings, r.contact_episodes, r.mean_round_trip_ms, r.seconds);
+            r.min_energy_j, r.force_swings, r.contact_episodes, r.mean_round_trip_ms, r.seconds);
       } catch (...) {
         errors[i] = std::current_exception();
       }
@@ -88,8 +88,11 @@ std::vector<LatencyRun> run_sweep(const v1::Scene& scene, const std::vector<Late
   for (const auto& r : runs) {
     if (is_reference(r.c)) reference[r.c.strategy] = &r;
   }
-  for (auto& r : runs)
-    r.rms_error_rel = rms_error_rel(r.device_force, reference.at(r.c.strategy)->device_force);
+  for (auto& r : runs) {
+    const auto& ref = reference.at(r.c.strategy)->device_force;
+    r.rms_error_rel = rms_error_rel(r.device_force, ref);
+    r.rms_error_contact_rel = rms_error_contact_rel(r.device_force, ref);
+  }
   runs.resize(cases.size());
   return runs;
 }
@@ -105,8 +108,10 @@ nlohmann::ordered_json to_json(const std::vector<LatencyRun>& runs) {
     j["stable"] = r.stable;
     j["reason"] = r.reason;
     j["rms_error_rel"] = r.rms_error_rel;
+    j["rms_error_contact_rel"] = r.rms_error_contact_rel;
     j["variance"] = {r.variance.x(), r.variance.y(), r.variance.z()};
     j["energy_j"] = r.energy_j;
+    j["min_energy_j"] = r.min_energy_j;
     j["peak_force_n"] = r.peak_force_n;
     list.push_back(std::move(j));
   }
@@ -116,7 +121,8 @@ nlohmann::ordered_json to_json(const std::vector<LatencyRun>& runs) {
 void write_csv(const std::filesystem::path& file, const std::vector<LatencyRun>& runs) {
   std::ofstream out(file);
   if (!out) throw std::runtime_error(file.string() + ": cannot write");
-  out << "strategy,delay_ms,jitter_ms,loss,stable,reason,rms_error_rel,variance_x,variance_y,"
+  out << "strategy,delay_ms,jitter_ms,loss,stable,reason,rms_error_rel,rms_error_contact_rel,"
+         "variance_x,variance_y,"
          "variance_z,energy_j,peak_force_n,max_penetration_mm,min_energy_j,force_limit_s,"
          "force_swings,contact_episodes,mean_round_trip_ms,commands_lost,feedback_lost,watchdog_"
          "timeouts,"
@@ -125,10 +131,10 @@ void write_csv(const std::filesystem::path& file, const std::vector<LatencyRun>&
   for (const auto& r : runs) {
     out << to_string(r.c.strategy) << ',' << r.c.delay_s * 1e3 << ',' << r.c.jitter_s * 1e3 << ','
         << r.c.loss << ',' << (r.stable ? "true" : "false") << ',' << r.reason << ','
-        << r.rms_error_rel << ',' << r.variance.x() << ',' << r.variance.y() << ','
-        << r.variance.z() << ',' << r.energy_j << ',' << r.peak_force_n << ','
-        << r.max_penetration_m * 1e3 << ',' << r.min_energy_j << ',' << r.force_limit_s << ','
-        << r.force_swings << ',' << r.contact_episodes << ',' << r.mean_round_trip_ms << ','
+        << r.rms_error_rel << ',' << r.rms_error_contact_rel << ',' << r.variance.x() << ','
+        << r.variance.y() << ',' << r.variance.z() << ',' << r.energy_j << ',' << r.peak_force_n
+        << ',' << r.max_penetration_m * 1e3 << ',' << r.min_energy_j << ',' << r.force_limit_s
+        << ',' << r.force_swings << ',' << r.contact_episodes << ',' << r.mean_round_trip_ms << ','
         << r.commands_lost << ',' << r.feedback_lost << ',' << r.watchdog_timeouts << ','
         << r.guard_ticks << '\n';
   }
@@ -167,17 +173,17 @@ std::vector<std::filesystem::path> write_traces(const std::string& prefix,
 std::string format_table(const std::vector<LatencyRun>& runs) {
   std::ostringstream out;
   char line[256];
-  std::snprintf(line, sizeof line, "%-18s %7s %7s %5s %-8s %-20s %8s %10s %10s %8s %7s %6s\n",
-                "strategy", "delay", "jitter", "loss", "verdict", "reason", "rms_rel", "var_z",
-                "energy_J", "peak_N", "pen_mm", "swings");
+  std::snprintf(line, sizeof line, "%-18s %7s %7s %5s %-8s %-20s %8s %8s %10s %10s %8s %7s %6s\n",
+                "strategy", "delay", "jitter", "loss", "verdict", "reason", "rms_rel", "rms_ctc",
+                "var_z", "minE_J", "peak_N", "pen_mm", "swings");
   out << line;
   for (const auto& r : runs) {
     std::snprintf(line, sizeof line,
-                  "%-18s %7.1f %7.1f %5.2f %-8s %-20s %8.4f %10.3g %10.3g %8.3f %7.3f %6d\n",
+                  "%-18s %7.1f %7.1f %5.2f %-8s %-20s %8.4f %8.4f %10.3g %10.3g %8.3f %7.3f %6d\n",
                   to_string(r.c.strategy), r.c.delay_s * 1e3, r.c.jitter_s * 1e3, r.c.loss,
                   r.stable ? "stable" : "UNSTABLE", r.reason.c_str(), r.rms_error_rel,
-                  r.variance.z(), r.energy_j, r.peak_force_n, r.max_penetration_m * 1e3,
-                  r.force_swings);
+                  r.rms_error_contact_rel, r.variance.z(), r.min_energy_j, r.peak_force_n,
+                  r.max_penetration_m * 1e3, r.force_swings);
     out << line;
   }
   return out.str();

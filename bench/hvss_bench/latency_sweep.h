@@ -32,7 +32,8 @@ std::vector<LatencyRun> run_sweep(const v1::Scene& scene, const std::vector<Late
                                   const LatencyOptions& options, int jobs);
 
 // {"runs":[{"strategy","delay_ms","jitter_ms","loss","stable","reason","rms_error_rel",
-//           "variance":[x,y,z],"energy_j","peak_force_n"}, ...]}
+//           "rms_error_contact_rel","variance":[x,y,z],"energy_j","min_energy_j",
+//           "peak_force_n"}, ...]}
 nlohmann::ordered_json to_json(const std::vector<LatencyRun>& runs);
 // The same columns (variance as variance_x/y/z), then the diagnostics.
 void write_csv(const std::filesystem::path& file, const std::vector<LatencyRun>& runs);

@@ -113,10 +113,11 @@ def rms_chart(rows, out):
 
 def energy_chart(rows, out):
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 5.5))
-    plot_lines(ax1, rows, "energy_j")
+    plot_lines(ax1, rows, "min_energy_j")
     ax1.axhline(0, color="k", linewidth=0.8)
+    ax1.axhline(-1e-4, color="k", linewidth=0.8, linestyle=":")
     ax1.set_yscale("symlog", linthresh=1e-5)
-    ax1.set_ylabel("passivity-observer energy at the end (J); < 0: energy generated")
+    ax1.set_ylabel("minimum running port energy (J); < -0.1 mJ: energy generated")
     ax1.set_title("Port energy (Hannaford-Ryu observer)")
     xaxis(ax1)
     plot_lines(ax2, rows, "peak_force_n")
