@@ -14,6 +14,8 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <fstream>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -58,6 +60,22 @@ class OsSystem final : public System {
     return pthread_setaffinity_np(pthread_self(), sizeof set, &set);
   }
   int lock_memory() override { return mlockall(MCL_CURRENT | MCL_FUTURE) == 0 ? 0 : errno; }
+  std::uint64_t mapped_bytes() override {
+    std::ifstream status("/proc/self/status");
+    std::string key;
+    std::uint64_t kb = 0;
+    while (status >> key) {
+      if (key == "VmSize:" && status >> kb) return kb * 1024;
+      status.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+    }
+    return UINT64_MAX;  // unknown: treated as too large to lock
+  }
+  std::uint64_t physical_bytes() override {
+    const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && size > 0
+               ? static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(size)
+               : 0;
+  }
   int unlock_memory() override { return munlockall() == 0 ? 0 : errno; }
   // Touches every page of `bytes` below the current frame; with the memory locked the pages stay.
   [[gnu::noinline]] void prefault_stack(std::size_t bytes) override {
@@ -159,10 +177,15 @@ void ScopedRealtime::apply() {
   if (asked.lock_memory) {
     rlimit memlock{};
     sys_.get_rlimit(RLIMIT_MEMLOCK, memlock);
+    const std::uint64_t mapped = sys_.mapped_bytes(), ram = sys_.physical_bytes();
     if (memlock.rlim_cur != RLIM_INFINITY && !sys_.has_capability(CAP_IPC_LOCK)) {
       report_.refused.push_back("memory lock: RLIMIT_MEMLOCK is " + limit_text(memlock.rlim_cur) +
                                 " bytes and no CAP_IPC_LOCK (with a finite limit, "
                                 "MCL_FUTURE would make allocations past it fail)");
+    } else if (mapped >= ram) {
+      report_.refused.push_back("memory lock: the process maps " + std::to_string(mapped >> 20) +
+                                " MiB, the machine has " + std::to_string(ram >> 20) +
+                                " MiB (MCL_CURRENT would populate it all; a sanitizer build?)");
     } else if (const int err = sys_.lock_memory(); err != 0) {
       report_.refused.push_back("mlockall(MCL_CURRENT | MCL_FUTURE): " + error_text(err));
     } else {

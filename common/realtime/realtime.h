@@ -6,7 +6,9 @@
 //   1. pins the thread to one CPU (Request::cpu >= 0);
 //   2. locks the process's memory, mlockall(MCL_CURRENT | MCL_FUTURE), where locking cannot make
 //      a later allocation fail: RLIMIT_MEMLOCK unlimited, or CAP_IPC_LOCK (with a finite limit,
-//      MCL_FUTURE turns every allocation past it into ENOMEM);
+//      MCL_FUTURE turns every allocation past it into ENOMEM); and only when the process maps
+//      less than the machine's RAM (MCL_CURRENT populates every mapping: a sanitizer's shadow
+//      reservation of terabytes would exhaust the machine);
 //   3. pre-faults stack_bytes of the thread's stack, so the loop takes no page fault on it;
 //   4. caps RLIMIT_RTTIME (soft, hard): after `soft` of CPU time without a blocking call the
 //      kernel sends SIGXCPU, whose handler (installed here, one system call) demotes the thread
@@ -99,6 +101,8 @@ class System {
   virtual int get_affinity(cpu_set_t& out) = 0;        // thread
   virtual int set_affinity(const cpu_set_t& set) = 0;  // thread
   virtual int lock_memory() = 0;                       // mlockall(MCL_CURRENT | MCL_FUTURE)
+  virtual std::uint64_t mapped_bytes() = 0;            // the process's virtual size (VmSize)
+  virtual std::uint64_t physical_bytes() = 0;          // the machine's RAM
   virtual int unlock_memory() = 0;
   virtual void prefault_stack(std::size_t bytes) = 0;
   virtual int install_demotion_handler() = 0;  // SIGXCPU -> the receiving thread to SCHED_OTHER

@@ -97,6 +97,9 @@ class FakeSystem final : public hvss::realtime::System {
     locked = true;
     return 0;
   }
+  std::uint64_t mapped = 1u << 30, physical = std::uint64_t{24} << 30;
+  std::uint64_t mapped_bytes() override { return mapped; }
+  std::uint64_t physical_bytes() override { return physical; }
   int unlock_memory() override {
     calls.push_back("unlock");
     locked = false;
@@ -221,6 +224,18 @@ TEST(RealtimeRequest, AFiniteMemlockLimitIsNotLockedButFifoGoesOn) {
   EXPECT_EQ(os.index("lock"), os.calls.size()) << "mlockall must not be called";
   ASSERT_EQ(rt.report().refused.size(), 1u);
   EXPECT_TRUE(contains(rt.report().refused[0], "RLIMIT_MEMLOCK")) << rt.report().refused[0];
+}
+
+// A sanitizer's shadow reservation (terabytes of address space): locking it would populate it.
+TEST(RealtimeRequest, AProcessMappingMoreThanTheMachinesRamIsNotLocked) {
+  FakeSystem os;
+  os.mapped = std::uint64_t{20} << 40;  // ASan's 20 TiB
+  ScopedRealtime rt(servo(), "servo thread", os);
+  EXPECT_TRUE(rt.report().fifo());
+  EXPECT_FALSE(rt.report().memory_locked);
+  EXPECT_EQ(os.index("lock"), os.calls.size()) << "mlockall must not be called";
+  ASSERT_EQ(rt.report().refused.size(), 1u);
+  EXPECT_TRUE(contains(rt.report().refused[0], "the process maps")) << rt.report().refused[0];
 }
 
 TEST(RealtimeRequest, PinsToAnAllowedCpuAndRefusesAnotherOne) {
