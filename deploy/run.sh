@@ -61,14 +61,14 @@ print(f"client : {c['ticks']} ticks, tick work median {c['tick_work_us']['median
 print(f"force  : peak device force {c['peak_device_force_n']:.3f} N, "
       "Eq. 2 variance of the device force (x, y, z) " +
       ", ".join(f"{v:.3g}" for v in c['variance']) + " N^2")
-def rt(j):
+def sched(j):
     r = j.get("realtime") or {}
     if r.get("policy") == "SCHED_FIFO":
         lock = "memory locked" if r.get("memory_locked") else "memory not locked"
         cpu = f", CPU {r['cpu']}" if r.get("cpu") is not None else ""
         return f"SCHED_FIFO {r['priority']} ({lock}{cpu})"
     return "SCHED_OTHER" + (" (refused: see the log)" if r.get("refused") else "")
-print(f"rt     : server simulation thread {rt(s)}, client servo thread {rt(c)}")
+print(f"rt     : server simulation thread {sched(s)}, client servo thread {sched(c)}")
 print(f"network: round trip median {rt.get('median', 0):.0f} us p99 {rt.get('p99', 0):.0f} us "
       f"({rt.get('count', 0)} samples), feedback {c['server']['feedback_received']} received")
 PY
