@@ -3,10 +3,12 @@
 #include "client/device/simulated_phantom.h"
 #include "client/servo/servo_loop.h"
 #include "common/netsim/delay_line.h"
+#include "common/transport/topics.h"
+#include "common/transport/wire_values.h"
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
-#include "server/network/feedback_model.h"
 #include "server/scene/tissue_scene.h"
+#include "server/session/session.h"
 
 #include <algorithm>
 #include <chrono>
@@ -17,23 +19,6 @@ namespace hvss::bench {
 namespace {
 
 constexpr std::int64_t kServoPeriodNs = 1'000'000;  // 1 kHz, the client's rate
-
-std::array<double, 3> get(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
-// The wire model -> the servo's plain value, field for field as client/network/client_network.cc
-// converts it, so the bench renders exactly what a networked client would.
-render::LocalContactModel to_servo(const v1::LocalContactModel& w) {
-  render::LocalContactModel m;
-  m.valid = w.valid() && w.stiffness_size() == 9;
-  m.contact_point = get(w.contact_point());
-  m.normal = get(w.normal());
-  for (int i = 0; i < 9 && i < w.stiffness_size(); ++i) {
-    m.stiffness[static_cast<std::size_t>(i)] = w.stiffness(i);
-  }
-  m.reference_position = get(w.reference_position());
-  m.reference_force = get(w.reference_force());
-  return m;
-}
 
 netsim::DelayLineConfig line_config(const LatencyCase& c, const LatencyOptions& o, int direction) {
   netsim::DelayLineConfig l;
@@ -182,14 +167,27 @@ double rms_error_rel(const std::vector<Eigen::Vector3d>& run,
   return peak > 0 ? rms / peak : (rms > 0 ? INFINITY : 0.0);
 }
 
+double rms_error_contact_rel(const std::vector<Eigen::Vector3d>& run,
+                             const std::vector<Eigen::Vector3d>& reference,
+                             double contact_fraction) {
+  const std::size_t n = std::min(run.size(), reference.size());
+  double peak = 0;
+  for (std::size_t i = 0; i < n; ++i) peak = std::max(peak, reference[i].norm());
+  double error = 0, force = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (peak == 0 || reference[i].norm() < contact_fraction * peak) continue;
+    error += (run[i] - reference[i]).squaredNorm();
+    force += reference[i].squaredNorm();
+  }
+  return force > 0 ? std::sqrt(error / force) : 0.0;
+}
+
 LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& meshes,
                             const LatencyCase& c, const LatencyOptions& o,
                             const VerdictRules& rules) {
   const auto wall0 = std::chrono::steady_clock::now();
   auto tissue = scene::build_tissue_scene(scene, meshes);
   const loop::Trajectory path = loop::press_tumour_path(tissue);
-  const double radius = tissue.tool.radius;
-  const Eigen::Vector3d tool_start = tissue.tool.start;
   loop::Simulation sim(scene, std::move(tissue));
 
   if (!(o.start_s >= 0) || o.start_s >= path.duration())
@@ -213,19 +211,22 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
   LineSink sink(up);
   servo::ServoLoop loop(phantom, servo_config(c.strategy, o, sim.period()), &sink);
 
-  // The server side, as server/network/networked_server.cc does it per step.
-  network::ContactStiffnessSettings stiffness_settings;
-  stiffness_settings.prior_n_per_m = scene.methods().penalty_stiffness_n_per_m();
-  stiffness_settings.source = o.stiffness_source == "secant"    ? network::StiffnessSource::secant
-                              : o.stiffness_source == "bounded" ? network::StiffnessSource::bounded
-                                                                : network::StiffnessSource::method;
-  network::ContactStiffnessEstimator stiffness(stiffness_settings);
-  v1::LocalContactModel wire_model;
+  // The server side: the session core hvss-server runs (server/session/session.h), one seat,
+  // fed and read through the same wire conversions as the processes (common/transport/
+  // wire_values.h); only DDS is left out.
+  session::SessionOptions session_options;
+  session_options.lease_ns = std::int64_t{transport::kCommandLeaseMs} * 1'000'000;
+  session_options.stiffness.source =
+      o.stiffness_source == "secant"    ? session::StiffnessSource::secant
+      : o.stiffness_source == "bounded" ? session::StiffnessSource::bounded
+                                        : session::StiffnessSource::method;
+  session::Session server(sim, scene, session_options);
   const auto server_period_ns = static_cast<std::int64_t>(std::llround(sim.period() * 1e9));
   std::int64_t next_server_ns = 0;
-  std::uint64_t server_step = 0;
-  Eigen::Vector3d pose = tool_start;  // the server's pose until a command arrives
-  servo::ToolCommand latest_command;
+  v1::ToolCommand wire_command;
+  v1::Feedback wire_feedback;
+  session::SeatCommand latest_command;
+  const session::SeatCommand* newest[1] = {nullptr};
 
   LatencyRun run;
   run.c = c;
@@ -264,31 +265,29 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
       ++round_trips;
     }
 
-    // Server steps due by now, each on the latest command delivered by its own time.
+    // Server steps due by now, each on the latest command delivered by its own time (received
+    // at its arrival, as a reader stamps it).
     while (next_server_ns <= now) {
-      while (auto cmd = up.pop_ready(next_server_ns)) latest_command = *cmd;
-      if (latest_command.seq != 0) {
-        pose = {latest_command.position[0], latest_command.position[1], latest_command.position[2]};
+      while (auto cmd = up.pop_ready(next_server_ns)) {
+        transport::to_wire(*cmd, wire_command);
+        latest_command = transport::seat_command(wire_command, next_server_ns);
+        newest[0] = &latest_command;
       }
-      const loop::StepResult r = sim.step(pose);
-      ++server_step;
+      const session::SeatStep& seat = server.step(newest, next_server_ns)[0];
+      const loop::StepResult& r = seat.result;
       if (!r.finite || !r.force.allFinite()) finite = false;
       run.max_penetration_m = std::max(run.max_penetration_m, r.penetration);
-      servo::Feedback fb;
-      fb.seq = server_step;
-      fb.command_seq = latest_command.seq;
-      fb.command_device_time_ns = latest_command.device_time_ns;
-      fb.server_time_ns = next_server_ns;
-      fb.force = {r.force.x(), r.force.y(), r.force.z()};
-      const Eigen::Matrix3d& s = stiffness.update(r);
-      network::fill_contact_model(r, s, radius, wire_model);
-      fb.model = to_servo(wire_model);
       if (o.keep_trace) {
-        const Eigen::Vector3d n = fb.model.n();
-        run.server_trace.push_back({static_cast<double>(next_server_ns) * 1e-9, latest_command.seq,
-                                    r.tool, r.force, fb.model.valid, n.dot(s * n)});
+        run.server_trace.push_back({static_cast<double>(next_server_ns) * 1e-9,
+                                    seat.present ? seat.feedback.command_seq : 0, r.tool, r.force,
+                                    seat.present && seat.feedback.model.valid,
+                                    seat.normal_stiffness});
       }
-      if (down.push(next_server_ns, fb) == netsim::PushResult::lost) ++run.feedback_lost;
+      if (seat.present) {  // a seat not (yet) present is sent nothing, as by hvss-server
+        transport::to_wire(seat.feedback, wire_feedback);
+        const servo::Feedback fb = transport::feedback(wire_feedback, seat.feedback.seq, 0);
+        if (down.push(next_server_ns, fb) == netsim::PushResult::lost) ++run.feedback_lost;
+      }
       next_server_ns += server_period_ns;
     }
   }
@@ -310,8 +309,10 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
   //  nan         a non-finite force or tissue state (or a packet the servo had to reject);
   //  force_limit the force sits at the ceiling of the pipeline (the map's T, or the device's
   //              peak force without the map) for limit_time_s: a runaway clipped by saturation;
-  //  energy      the port ended with net energy generated (E < -tolerance): the virtual side gave
-  //              the hand more than it took, the signature of an active (delayed) wall;
+  //  energy      the port's running energy went below -tolerance at some tick (its minimum over
+  //              the run, not its final value, which a passivity controller drives back to ~0):
+  //              the virtual side gave the hand more than it took up to then, the signature of an
+  //              active (delayed) wall;
   //  oscillation the tool bounces (more contact episodes than the one touch of the path), or |F|
   //              swings by a quarter of its peak more often than a press / stroke / release can
   //              explain: a limit cycle. (Small ripple from stroking over the mesh is not one.)
@@ -322,7 +323,7 @@ LatencyRun run_latency_case(const v1::Scene& scene, const scene::SceneMeshes& me
   };
   if (!finite || loop.rejected_feedback() > 0) fail("nan");
   if (run.force_limit_s >= rules.limit_time_s) fail("force_limit");
-  if (run.energy_j < -rules.energy_tolerance_j) fail("energy");
+  if (run.min_energy_j < -rules.energy_tolerance_j) fail("energy");
   if (run.force_swings > rules.max_swings || run.contact_episodes > rules.max_episodes)
     fail("oscillation");
   run.stable = reason.empty();
