@@ -44,6 +44,18 @@ nlohmann::json describe(const hvss::scene::SceneMeshes& meshes) {
   return {{"objects", objects}};
 }
 
+// The tissue solver over a run (server/tissue/solver_options.h): the deadline per tissue sub-step,
+// the sub-steps integrated, their CG products, how many hit the deadline and the largest relative
+// residual one of those left.
+nlohmann::json solver_json(const hvss::tissue::MassPointModel& model, double budget_s) {
+  const hvss::tissue::SolverTotals& t = model.solver_totals();
+  return {{"step_budget_us", 1e6 * budget_s},
+          {"tissue_steps", t.steps},
+          {"cg_iterations", t.cg_iterations},
+          {"budget_hits", t.budget_hits},
+          {"worst_residual_left", t.worst_residual_left}};
+}
+
 // The networked mode. SIGINT/SIGTERM are blocked here, before the first DDS thread exists, so
 // every thread inherits the mask and the signals wait for run_networked's sigtimedwait instead of
 // killing the process: a signal ends the run cleanly with a summary and exit code 0.
@@ -56,7 +68,9 @@ int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& 
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  hvss::loop::Simulation sim(scene, hvss::scene::build_tissue_scene(scene, meshes), seats);
+  auto tissue = hvss::scene::build_tissue_scene(scene, meshes);
+  hvss::scene::apply_step_budget(tissue, scene, true);
+  hvss::loop::Simulation sim(scene, std::move(tissue), seats);
   const auto s = hvss::network::run_networked(sim, scene, options, signals);
   spdlog::info(
       "{} steps in {:.2f} s ({:.1f} Hz of {} Hz), step median {:.0f} us p99 {:.0f} us, {} "
@@ -115,6 +129,7 @@ int run_networked(const hvss::v1::Scene& scene, const hvss::scene::SceneMeshes& 
          {"non_finite_steps", s.non_finite_steps},
          {"guarded_steps", s.guarded_steps},
          {"force_limited_steps", s.force_limited_steps},
+         {"solver", solver_json(sim.tissue().model, hvss::scene::step_budget_s(scene, true))},
          {"dropped", s.dropped},
          {"stopped_by_signal", s.stopped_by_signal}});
   }
@@ -142,6 +157,7 @@ int main(int argc, char** argv) {
   std::string deformation, force, final_mesh_file, security_dir;
   bool describe_only = false, offline = false;
   int max_seats = 4;
+  std::optional<double> budget_fraction;
   hvss::network::NetworkedServerOptions net;
   app.add_option("--scene", scene_file, "Scene file (protobuf text format)")->required();
   app.add_flag("--describe", describe_only, "Print the scene's objects as JSON on stdout and exit");
@@ -153,6 +169,10 @@ int main(int argc, char** argv) {
                  "Offline: write one row per server step: CSV for a *.csv name, else durable "
                  "records (hvss-trace check / csv)");
   app.add_option("--summary-json", summary_file, "Write a JSON summary of the run");
+  app.add_option("--step-budget-fraction", budget_fraction,
+                 "Override the scene's solver.step_budget_fraction: the share of the server period "
+                 "the tissue may take before CG stops and carries the rest (0: no deadline)")
+      ->check(CLI::Range(0.0, 0.999));
   app.add_option("--deformation", deformation, "Override the scene's deformation method")
       ->check(CLI::IsMember(hvss::scene::deformation_methods()));
   app.add_option("--force", force, "Override the scene's force-feedback method")
@@ -199,6 +219,7 @@ int main(int argc, char** argv) {
                    hvss::netsim::describe(net.impairment));
     auto scene = hvss::scene::load_scene(scene_file);
     hvss::scene::override_methods(scene, deformation, force);
+    if (budget_fraction) scene.mutable_solver()->set_step_budget_fraction(*budget_fraction);
     const auto meshes = hvss::scene::load_scene_meshes(scene);
     if (describe_only) {
       std::cout << describe(meshes).dump() << '\n';
@@ -220,10 +241,15 @@ int main(int argc, char** argv) {
     if (trace) trace->flush();
     spdlog::info(
         "{} steps, {:.0f} sim ms in {:.0f} CPU ms (x{:.2f} real time), step median {:.0f} us "
-        "p99 {:.0f} us, peak force {:.3f} N, max penetration {:.2f} mm",
+        "p99 {:.0f} us, peak force {:.3f} N, max penetration {:.2f} mm, {:.2f} CG iterations per "
+        "step, {} steps hit the step budget",
         s.steps, s.sim_ms, s.cpu_ms, s.realtime_factor, s.step_us_median, s.step_us_p99,
-        s.peak_force_n, 1e3 * s.max_penetration_m);
+        s.peak_force_n, 1e3 * s.max_penetration_m, s.cg_iterations_mean, s.budget_hit_steps);
     if (!summary_file.empty()) {
+      nlohmann::json solver =
+          solver_json(sim.tissue().model, hvss::scene::step_budget_s(scene, false));
+      solver["budget_hit_steps"] = s.budget_hit_steps;
+      solver["cg_iterations_per_step"] = s.cg_iterations_mean;
       hvss::cli::write_json(summary_file,
                             {{"sim_ms", s.sim_ms},
                              {"cpu_ms", s.cpu_ms},
@@ -236,7 +262,8 @@ int main(int argc, char** argv) {
                              {"max_penetration_m", s.max_penetration_m},
                              {"non_finite_steps", s.non_finite_steps},
                              {"guarded_steps", s.guarded_steps},
-                             {"force_limited_steps", s.force_limited_steps}});
+                             {"force_limited_steps", s.force_limited_steps},
+                             {"solver", solver}});
     }
     return s.non_finite_steps == 0 ? 0 : 3;
   } catch (const hvss::deformation::NotImplemented& e) {

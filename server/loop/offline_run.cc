@@ -47,7 +47,11 @@ OfflineSummary run_offline(Simulation& sim, const Trajectory& path, const StepOb
   std::vector<double> step_us;
   step_us.reserve(static_cast<std::size_t>(steps));
   const double cpu_start = stats::thread_cpu_seconds();
+  const tissue::SolverTotals& totals = sim.tissue().model.solver_totals();
+  const tissue::SolverTotals start = totals;
+  long cg_iterations = 0;
   for (long i = 0; i < steps; ++i) {
+    const long hits_before = totals.budget_hits;
     // The tool is where the path is at the end of this step.
     const Eigen::Vector3d target = path.position(static_cast<double>(i + 1) * sim.period());
     const auto t0 = std::chrono::steady_clock::now();
@@ -60,6 +64,8 @@ OfflineSummary run_offline(Simulation& sim, const Trajectory& path, const StepOb
     if (!r.finite) ++out.non_finite_steps;
     if (r.health != StepHealth::kOk) ++out.guarded_steps;
     if (r.force_limited) ++out.force_limited_steps;
+    if (totals.budget_hits > hits_before) ++out.budget_hit_steps;
+    cg_iterations += r.cg_iterations;
     if (observe) observe(r, us);
   }
   out.cpu_ms = 1e3 * (stats::thread_cpu_seconds() - cpu_start);
@@ -68,6 +74,9 @@ OfflineSummary run_offline(Simulation& sim, const Trajectory& path, const StepOb
   out.realtime_factor = out.cpu_ms > 0 ? out.sim_ms / out.cpu_ms : 0;
   out.step_us_median = stats::percentile(step_us, 0.5);
   out.step_us_p99 = stats::percentile(step_us, 0.99);
+  out.cg_iterations_mean =
+      steps > 0 ? static_cast<double>(cg_iterations) / static_cast<double>(steps) : 0;
+  if (totals.budget_hits > start.budget_hits) out.worst_residual_left = totals.worst_residual_left;
   if (out.non_finite_steps > 0) {
     spdlog::error("{} steps produced a non-finite tissue state", out.non_finite_steps);
   }

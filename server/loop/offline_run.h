@@ -22,6 +22,12 @@ struct OfflineSummary {
   int non_finite_steps = 0;
   int guarded_steps = 0;        // subdivided or undone by the stability guard
   int force_limited_steps = 0;  // force scaled down to the guard's bound
+  // The tissue's step deadline (server/tissue/solver_options.h, step_budget; none unless the
+  // scene sets solver.step_budget_fraction): server steps with a tissue sub-step that hit it, and
+  // the largest relative CG residual such a sub-step left (carried into the next one).
+  long budget_hit_steps = 0;
+  double worst_residual_left = 0;
+  double cg_iterations_mean = 0;  // per server step, over all steps
 };
 
 // Called after every step with its result and its wall time (µs).

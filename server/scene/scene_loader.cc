@@ -3,6 +3,7 @@
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -107,6 +108,13 @@ class Validator {
     if (!s.has_sleep_steps()) s.set_sleep_steps(10);
     if (s.sleep_steps() < 1) {
       fail("solver.sleep_steps", "must be >= 1 (got " + std::to_string(s.sleep_steps()) + ")");
+    }
+    if (s.has_step_budget_fraction()) {
+      finite(s.step_budget_fraction(), "solver.step_budget_fraction");
+      if (!(s.step_budget_fraction() >= 0 && s.step_budget_fraction() < 1)) {
+        fail("solver.step_budget_fraction",
+             "must be in [0, 1) (got " + str(s.step_budget_fraction()) + ")");
+      }
     }
   }
 
@@ -312,6 +320,17 @@ v1::Scene load_scene(const std::filesystem::path& file) {
   std::ostringstream text;
   text << in.rdbuf();
   return parse_scene(text.str(), file.string(), file.parent_path());
+}
+
+double step_budget_s(const v1::Scene& scene, bool real_time) {
+  const v1::Solver& given = scene.solver();
+  const double fraction = given.has_step_budget_fraction() ? given.step_budget_fraction()
+                          : real_time                      ? kRealTimeBudgetFraction
+                                                           : 0.0;
+  const double period = 1.0 / scene.timing().server_rate_hz();
+  // The sub-step count as loop::Simulation takes it.
+  const double substeps = std::max(1.0, std::round(period / scene.timing().tissue_dt_s()));
+  return fraction * period / substeps;
 }
 
 }  // namespace hvss::scene

@@ -18,4 +18,10 @@ v1::Scene load_scene(const std::filesystem::path& file);
 v1::Scene parse_scene(std::string_view text, std::string_view source_name,
                       const std::filesystem::path& base_dir);
 
+// The deadline per tissue sub-step of a validated scene [s] (scene.proto,
+// solver.step_budget_fraction): that fraction of the server period, shared by its sub-steps;
+// unset, kRealTimeBudgetFraction when `real_time` (the networked server) and none (0) offline.
+inline constexpr double kRealTimeBudgetFraction = 0.75;
+double step_budget_s(const v1::Scene& scene, bool real_time);
+
 }  // namespace hvss::scene

@@ -4,6 +4,7 @@
 
 #include "server/scene/binding_finder.h"
 #include "server/scene/scene_error.h"
+#include "server/scene/scene_loader.h"
 
 #include <spdlog/spdlog.h>
 
@@ -109,6 +110,7 @@ TissueScene build_tissue_scene(const v1::Scene& scene, const SceneMeshes& meshes
   if (given.has_sleep_velocity_m_s()) solver.sleep_velocity = given.sleep_velocity_m_s();
   if (given.has_sleep_force_n()) solver.sleep_force = given.sleep_force_n();
   if (given.has_sleep_steps()) solver.sleep_steps = given.sleep_steps();
+  solver.step_budget = step_budget_s(scene, false);
   out.model.set_solver_options(solver);
 
   const auto& touches = scene.tool().touches();
@@ -136,6 +138,12 @@ TissueScene build_tissue_scene(const v1::Scene& scene, const SceneMeshes& meshes
   out.tool.start = {scene.tool().start().x(), scene.tool().start().y(), scene.tool().start().z()};
   out.tool.mesh = meshes.tool.mesh;
   return out;
+}
+
+void apply_step_budget(TissueScene& tissue, const v1::Scene& scene, bool real_time) {
+  tissue::ImplicitSolverOptions o = tissue.model.solver_options();
+  o.step_budget = step_budget_s(scene, real_time);
+  tissue.model.set_solver_options(o);
 }
 
 }  // namespace hvss::scene

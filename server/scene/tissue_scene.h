@@ -26,7 +26,11 @@ struct TissueScene {
   ToolShape tool;
 };
 
-// Builds the simulation of a validated scene from its loaded meshes.
+// Builds the simulation of a validated scene from its loaded meshes, with the step budget of an
+// offline run (step_budget_s(scene, false)).
 TissueScene build_tissue_scene(const v1::Scene& scene, const SceneMeshes& meshes);
+
+// Sets the model's step budget to step_budget_s(scene, real_time) (scene_loader.h).
+void apply_step_budget(TissueScene& tissue, const v1::Scene& scene, bool real_time);
 
 }  // namespace hvss::scene

@@ -11,8 +11,8 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
 }
 
 CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, const Loads& loads,
-                                       double dt, const ActiveSet& active,
-                                       std::uint64_t generation) {
+                                       double dt, const ActiveSet& active, std::uint64_t generation,
+                                       const CgDeadline& deadline) {
   const std::size_t n = s.position.size();
   const auto frozen = active.frozen;
   const IndexList nodes = active.nodes;
@@ -24,6 +24,18 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
     dv_.assign(n, Eigen::Vector3d::Zero());
     prev_dv_.assign(n, Eigen::Vector3d::Zero());
     prev2_dv_.assign(n, Eigen::Vector3d::Zero());
+    carry_.clear();
+  } else if (carry_.size() == n) {
+    // The last solve stopped on its deadline (the header): its dv estimate is dv + z, the
+    // history's entry; the warm start adds z once more for the next step's answer to the missing
+    // velocity (c = 1, the low end of [1, 2]), and does not extrapolate: extrapolating truncated
+    // iterates step after step diverged on the kidney scene, order 0 did not (docs/PERFORMANCE.md).
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d estimate = dv_[i] + carry_[i];
+      prev2_dv_[i] = prev_dv_[i];
+      prev_dv_[i] = estimate;
+      dv_[i] = estimate + carry_[i];
+    }
   } else if (options_.warm_start_order == 1) {
     // dv = h a: linear extrapolation of the acceleration, 2 dv_{n-1} - dv_{n-2}.
     for (std::size_t i = 0; i < n; ++i) {
@@ -39,6 +51,7 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
       prev_dv_[i] = last;
     }
   }
+  carry_.clear();
 
   // Frozen nodes (fixed, asleep) are Dirichlet nodes: dv = 0, and no stale warm start when
   // they wake.
@@ -105,18 +118,26 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
   }
   const bool factored = use_factor && factor_->ready();
   const auto inv_diag = system_.inverse_block_diagonal();
-  const CgResult result =
-      solve_pcg([&](std::span<const Eigen::Vector3d> p,
-                    std::span<Eigen::Vector3d> y) { system_.apply(p, y); },
-                [&](std::span<const Eigen::Vector3d> r, std::span<Eigen::Vector3d> z) {
-                  if (factored) return factor_->apply(r, z, frozen);
-                  for (std::size_t k = 0; k < nodes.size(); ++k) {
-                    const auto i = static_cast<std::size_t>(nodes[k]);
-                    z[i] = inv_diag[i] * r[i];
-                  }
-                  if (two_level) coarse_->add_correction(r, z);
-                },
-                rhs_, dv_, options_.cg_tolerance, options_.cg_max_iterations, ws_, absolute, nodes);
+  const CgResult result = solve_pcg(
+      [&](std::span<const Eigen::Vector3d> p, std::span<Eigen::Vector3d> y) {
+        system_.apply(p, y);
+      },
+      [&](std::span<const Eigen::Vector3d> r, std::span<Eigen::Vector3d> z) {
+        if (factored) return factor_->apply(r, z, frozen);
+        for (std::size_t k = 0; k < nodes.size(); ++k) {
+          const auto i = static_cast<std::size_t>(nodes[k]);
+          z[i] = inv_diag[i] * r[i];
+        }
+        if (two_level) coarse_->add_correction(r, z);
+      },
+      rhs_, dv_, options_.cg_tolerance, options_.cg_max_iterations, ws_, absolute, nodes, deadline);
+  if (result.out_of_time && options_.warm_start) {
+    carry_.assign(n, Eigen::Vector3d::Zero());
+    for (std::size_t k = 0; k < nodes.size(); ++k) {
+      const auto i = static_cast<std::size_t>(nodes[k]);
+      if (!frozen[i]) carry_[i] = ws_.z[i];
+    }
+  }
 
   for (std::size_t k = 0; k < nodes.size(); ++k) {
     const auto i = static_cast<std::size_t>(nodes[k]);

@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "common/stats/thread_cpu_time.h"
 #include "server/tissue/active_region.h"
 #include "server/tissue/implicit_euler_integrator.h"
 #include "server/tissue/linearised_system.h"
@@ -23,7 +24,9 @@ struct MassPointModel::Impl {
   VerletIntegrator verlet;
   ImplicitEulerIntegrator implicit;
   StepStats stats;
+  SolverTotals totals;
   ImplicitSolverOptions options;
+  std::function<double()> clock;    // options.clock, or this thread's CPU time
   ActiveRegion region;              // region sleeping (active_region.h)
   std::vector<int> stiffness_slot;  // per node: index into loads.stiffness, or -1
 
@@ -73,6 +76,7 @@ MassPointModel::MassPointModel(std::vector<BodySpec> bodies, std::vector<Binding
                                IntegratorKind kind)
     : impl_(std::make_unique<Impl>()) {
   impl_->implicit.set_options(impl_->options);
+  impl_->clock = stats::thread_cpu_seconds;
   for (const BodySpec& b : bodies) impl_->names.push_back(b.name);
   impl_->model = build_model(bodies, bindings);
   impl_->rest = impl_->model.state.position;
@@ -149,6 +153,7 @@ void MassPointModel::set_gravity(const Eigen::Vector3d& g) {
 IntegratorKind MassPointModel::integrator() const { return impl_->kind; }
 void MassPointModel::set_solver_options(const ImplicitSolverOptions& options) {
   impl_->options = options;
+  impl_->clock = options.clock ? options.clock : std::function<double()>(stats::thread_cpu_seconds);
   impl_->implicit.set_options(options);
   impl_->wake();
 }
@@ -184,6 +189,11 @@ void MassPointModel::step(double dt) {
   }
   std::span<const Eigen::Vector3d> net_force;
   int iterations = 0;
+  // The step's deadline (ImplicitSolverOptions::step_budget), shared by its retries.
+  CgDeadline deadline;
+  if (m.options.step_budget > 0 && m.kind == IntegratorKind::implicit_euler) {
+    deadline = {&m.clock, m.clock() + m.options.step_budget, m.options.cg_budget_min_iterations};
+  }
   for (int attempt = 0;; ++attempt) {
     const ActiveSet active = m.region.view(cs);
     m.stats = {};
@@ -191,9 +201,11 @@ void MassPointModel::step(double dt) {
       m.verlet.step(cs, s, m.loads, dt, active);
       net_force = m.verlet.net_force();
     } else {
-      const CgResult r = m.implicit.step(cs, s, m.loads, dt, active, m.region.generation());
+      const CgResult r =
+          m.implicit.step(cs, s, m.loads, dt, active, m.region.generation(), deadline);
       iterations += r.iterations;
       m.stats = {iterations, r.relative_residual, r.converged, false};
+      m.stats.budget_hit = r.out_of_time;
       net_force = m.implicit.net_force();
     }
     m.stats.awake_nodes = m.region.awake_count();
@@ -213,6 +225,13 @@ void MassPointModel::step(double dt) {
       m.region.wake_around(woken, attempt + 1, cs, s.position, s.velocity);
     }
   }
+  ++m.totals.steps;
+  m.totals.cg_iterations += iterations;
+  if (m.stats.budget_hit) {
+    ++m.totals.budget_hits;
+    m.totals.worst_residual_left =
+        std::max(m.totals.worst_residual_left, m.stats.cg_relative_residual);
+  }
   if (!m.options.sleeping) return;
   // Per node, both thresholds (the net force so that a loaded node far from equilibrium never
   // sleeps at a turning point where its velocity passes zero).
@@ -220,6 +239,7 @@ void MassPointModel::step(double dt) {
   if (asleep()) m.implicit.reset_warm_start();
 }
 const StepStats& MassPointModel::last_step_stats() const { return impl_->stats; }
+const SolverTotals& MassPointModel::solver_totals() const { return impl_->totals; }
 
 void MassPointModel::move_node(int node, const Eigen::Vector3d& position) {
   move_node(node, position, Eigen::Vector3d::Zero());

@@ -57,6 +57,8 @@ class MassPointModel {
   // Advance by dt [s]: one step of the chosen integrator (Verlet may be called with a smaller dt).
   void step(double dt);
   const StepStats& last_step_stats() const;
+  // Since construction: steps, CG products, steps that hit ImplicitSolverOptions::step_budget.
+  const SolverTotals& solver_totals() const;
   // Sleeping (ImplicitSolverOptions::sleeping; per node, active_region.h): asleep() is true while
   // every free node sleeps and step() is a no-op. A load change beyond sleep_force on a node and
   // move_node wake that node, the wake front its neighbours; set_gravity, set_solver_options and

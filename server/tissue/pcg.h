@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <span>
 #include <vector>
@@ -19,6 +20,18 @@ struct CgResult {
   int iterations = 0;
   double relative_residual = 0;  // |b - A x| / |b| at exit
   bool converged = true;
+  bool out_of_time = false;  // stopped by the deadline before converging
+};
+
+// A time limit of a solve: after each product past min_iterations, stop once clock() >= at.
+// An empty clock is no limit (the solve never reads a clock).
+struct CgDeadline {
+  const std::function<double()>* clock = nullptr;
+  double at = 0;
+  int min_iterations = 1;
+  bool expired(int iterations) const {
+    return clock != nullptr && iterations >= min_iterations && (*clock)() >= at;
+  }
 };
 
 struct CgWorkspace {
@@ -49,14 +62,17 @@ inline double dot(std::span<const Eigen::Vector3d> a, std::span<const Eigen::Vec
 // absolute) or after max_iterations products. If |b| itself is within that (a scene at rest),
 // returns x = 0 without a product. If the initial guess is worse than zero (|r0| > |b|), starts
 // from zero instead. The vector work visits only `nodes` (default all; region sleeping: the awake
-// nodes): b, x and every product and preconditioned vector must be zero elsewhere.
+// nodes): b, x and every product and preconditioned vector must be zero elsewhere. `deadline`
+// stops it early with the current iterate (result.out_of_time); ws.z then holds B^-1 r of the
+// residual left, an estimate of the error still in x.
 // Flattened like the linearisation (linearised_system.cc): the vector loops inline Eigen's kernels.
 template <class Apply, class Precondition>
 [[gnu::flatten]] CgResult solve_pcg(Apply&& apply, Precondition&& precondition,
                                     std::span<const Eigen::Vector3d> b,
                                     std::span<Eigen::Vector3d> x, double tolerance,
                                     int max_iterations, CgWorkspace& ws, double absolute = 0,
-                                    std::optional<IndexList> visit = std::nullopt) {
+                                    std::optional<IndexList> visit = std::nullopt,
+                                    const CgDeadline& deadline = {}) {
   const std::size_t n = b.size();
   const IndexList nodes = visit.value_or(IndexList::all(n));
   ws.resize(n);
@@ -105,6 +121,10 @@ template <class Apply, class Precondition>
     const double beta = rz_new / rz;
     rz = rz_new;
     each([&](std::size_t i) { ws.p[i] = ws.z[i] + beta * ws.p[i]; });
+    if (r_norm > target && deadline.expired(it)) {
+      result.out_of_time = true;
+      break;
+    }
   }
   result.iterations = it;
   result.relative_residual = r_norm / b_norm;

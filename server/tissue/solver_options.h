@@ -2,6 +2,8 @@
 // Options and per-step statistics of the implicit integrator's conjugate-gradient solve, and of
 // sleeping (both integrators).
 
+#include <functional>
+
 namespace hvss::tissue {
 
 struct ImplicitSolverOptions {
@@ -41,6 +43,22 @@ struct ImplicitSolverOptions {
   int coarse_refresh_steps = 25;
   int factor_refresh_steps = 25;
 
+  // A deadline per tissue step (MassPointModel::step, its region-sleeping retries included) [s]
+  // on `clock`, so that a burst of CG work (a contact appearing, a fast tool) never pushes the
+  // server step past its period: once step_budget has passed since the step began, CG stops after
+  // the product it is in (each solve makes at least cg_budget_min_iterations) and keeps its
+  // iterate. PCG's iterate never has a larger energy-norm error than its start, so the state
+  // stays as bounded as the warm start. The step reports the hit (StepStats::budget_hit and the
+  // residual left) and carries the unsolved part into the next step (implicit_euler_integrator.h).
+  // 0: no deadline (a step always runs to cg_tolerance or cg_max_iterations). Scenes set it from
+  // the server period (scene.proto, solver.step_budget_fraction).
+  double step_budget = 0;
+  int cg_budget_min_iterations = 1;
+  // The deadline's clock [s]; empty: the calling thread's CPU time (stats::thread_cpu_seconds),
+  // what the server's stage times use, so time the thread spent preempted is not taken from the
+  // solve. Tests inject a virtual clock (e.g. one that advances per call: an iteration budget).
+  std::function<double()> clock = {};
+
   // Region sleeping (active_region.h), per node: a free node that has had |v| <= sleep_velocity
   // and |net force| <= sleep_force for sleep_steps consecutive steps is put at rest and held
   // still (a Dirichlet node of the solve) until something wakes it: its net force above
@@ -62,6 +80,17 @@ struct StepStats {
   bool asleep = false;    // the step was skipped: the model sleeps
   int awake_nodes = 0;    // free nodes the step integrated (region sleeping)
   int sleep_retries = 0;  // times the step was redone with a wider awake region (active_region.h)
+  // CG stopped on ImplicitSolverOptions::step_budget before it converged; cg_relative_residual
+  // is then what it left (|b - A dv| / |b|), carried into the next step.
+  bool budget_hit = false;
+};
+
+// Running totals of a model's steps (MassPointModel::solver_totals), for summaries.
+struct SolverTotals {
+  long steps = 0;                  // step() calls that integrated (not asleep)
+  long cg_iterations = 0;          // products over all solves, retries included
+  long budget_hits = 0;            // steps that hit step_budget
+  double worst_residual_left = 0;  // largest cg_relative_residual of a budget-hit step
 };
 
 }  // namespace hvss::tissue

@@ -92,6 +92,10 @@ TEST(ServerCli, OfflinePressTumourRunsAndTouches) {
   EXPECT_NEAR(s["sim_ms"].get<double>(), 5000, 5);
   EXPECT_GT(s["step_us"]["p99"].get<double>(), 0);
   EXPECT_EQ(s["non_finite_steps"].get<int>(), 0);
+  // Offline runs have no step deadline unless asked (deterministic).
+  EXPECT_EQ(s["solver"]["step_budget_us"].get<double>(), 0);
+  EXPECT_EQ(s["solver"]["budget_hit_steps"].get<int>(), 0);
+  EXPECT_GT(s["solver"]["cg_iterations"].get<long>(), 0);
 
   // The trace has a row per step; the tool touches, is pushed back (+z) and lets go again.
   std::ifstream in(trace);
@@ -119,6 +123,31 @@ TEST(ServerCli, OfflinePressTumourRunsAndTouches) {
   // whole and the force stays well below a half-space (Hertz) estimate of ~0.4 N.
   EXPECT_GT(max_up, 0.05);
   EXPECT_FALSE(last_contact);
+  std::filesystem::remove_all(dir);
+}
+
+// A deadline of 1 % of the period (40 us, less than one linearisation of the kidney): every step
+// that solves stops on it after its first CG product, the summary counts them, and the run stays
+// finite and still pushes back.
+TEST(ServerCli, OfflineStepBudgetIsReportedInTheSummary) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("hvss_cli_budget_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto summary = dir / "s.json";
+  const auto r = run("--scene " + kScene +
+                     " --offline --trajectory press_tumour --step-budget-fraction 0.01 "
+                     "--summary-json " +
+                     summary.string() + " --log-level warn");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream sj(summary);
+  const auto s = nlohmann::json::parse(sj);
+  const auto& solver = s["solver"];
+  EXPECT_NEAR(solver["step_budget_us"].get<double>(), 40, 1e-9);
+  EXPECT_GT(solver["budget_hit_steps"].get<int>(), s["steps"].get<int>() / 5);
+  EXPECT_EQ(solver["budget_hits"].get<long>(), solver["budget_hit_steps"].get<long>());
+  EXPECT_GT(solver["worst_residual_left"].get<double>(), 0);
+  EXPECT_EQ(s["non_finite_steps"].get<int>(), 0);
+  EXPECT_GT(s["peak_force_n"].get<double>(), 0.05);
   std::filesystem::remove_all(dir);
 }
 

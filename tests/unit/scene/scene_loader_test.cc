@@ -149,6 +149,23 @@ TEST_F(SceneLoaderTest, OutOfRangeValues) {
                "solver.sleep_velocity_m_s: must be > 0");
   expect_error("timing {", "solver { sleep_steps: 0 }\n      timing {",
                "solver.sleep_steps: must be >= 1");
+  expect_error("timing {", "solver { step_budget_fraction: 1 }\n      timing {",
+               "solver.step_budget_fraction: must be in [0, 1)");
+  expect_error("timing {", "solver { step_budget_fraction: -0.5 }\n      timing {",
+               "solver.step_budget_fraction: must be in [0, 1)");
+}
+
+// The valid scene runs at 500 Hz with 1 ms sub-steps: two per 2 ms period.
+TEST_F(SceneLoaderTest, StepBudgetSharesThePeriodBetweenSubSteps) {
+  const auto unset = parse_scene(valid(), "x.pbtxt", dir_);
+  EXPECT_EQ(hvss::scene::step_budget_s(unset, false), 0);  // offline: deterministic, no deadline
+  EXPECT_NEAR(hvss::scene::step_budget_s(unset, true),
+              hvss::scene::kRealTimeBudgetFraction * 2e-3 / 2, 1e-15);
+  std::string text = valid();
+  text.replace(text.find("timing {"), 8, "solver { step_budget_fraction: 0.5 }\n      timing {");
+  const auto set = parse_scene(text, "x.pbtxt", dir_);
+  EXPECT_NEAR(hvss::scene::step_budget_s(set, false), 0.5e-3, 1e-15);
+  EXPECT_NEAR(hvss::scene::step_budget_s(set, true), 0.5e-3, 1e-15);
 }
 
 TEST_F(SceneLoaderTest, InconsistentReferences) {
