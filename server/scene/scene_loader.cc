@@ -89,7 +89,7 @@ class Validator {
     if (!(s.cg_tolerance() > 0 && s.cg_tolerance() < 1)) {
       fail("solver.cg_tolerance", "must be in (0, 1) (got " + str(s.cg_tolerance()) + ")");
     }
-    if (!s.has_coarse_nodes_per_aggregate()) s.set_coarse_nodes_per_aggregate(100);
+    if (!s.has_coarse_nodes_per_aggregate()) s.set_coarse_nodes_per_aggregate(50);
     if (s.coarse_nodes_per_aggregate() < 4) {
       fail("solver.coarse_nodes_per_aggregate",
            "must be >= 4 (got " + std::to_string(s.coarse_nodes_per_aggregate()) + ")");

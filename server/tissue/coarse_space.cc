@@ -3,58 +3,144 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <map>
+#include <limits>
 #include <stdexcept>
+#include <utility>
 
+#include "server/tissue/constraint_set.h"
 #include "server/tissue/linearised_system.h"
 
 namespace hvss::tissue {
 
-CoarseSpace::CoarseSpace(std::span<const Eigen::Vector3d> x, std::span<const std::uint8_t> fixed,
-                         int nodes_per_aggregate, bool rotations)
+namespace {
+
+// Coarse spaces of up to this many dofs are factored dense: a dense triangular solve streams
+// the factor at full vector width, a sparse one follows the elimination tree element by element
+// (measured: dense is faster on the kidney's 240 dofs, sparse on the raptor's ~700).
+constexpr int kDenseDofs = 400;
+
+// The node graph of a constraint set, compressed rows: node i's neighbours are
+// neighbour[offset[i] .. offset[i + 1]).
+struct NodeGraph {
+  std::vector<int> offset, neighbour;
+};
+
+NodeGraph node_graph(const ConstraintSet& cs, std::size_t n) {
+  std::vector<std::pair<int, int>> pairs;
+  for (const ConstraintFamily family :
+       {ConstraintFamily::distance, ConstraintFamily::area, ConstraintFamily::volume,
+        ConstraintFamily::binding, ConstraintFamily::corotational}) {
+    const int count = static_cast<int>(cs.family_size(family));
+    std::array<int, 8> nodes;
+    for (int c = 0; c < count; ++c) {
+      std::size_t k = 0;
+      cs.for_each_node(family, c, [&](auto i) { nodes[k++] = static_cast<int>(i); });
+      for (std::size_t a = 0; a < k; ++a) {
+        for (std::size_t b = 0; b < k; ++b) {
+          if (a != b) pairs.emplace_back(nodes[a], nodes[b]);
+        }
+      }
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  NodeGraph g;
+  g.offset.assign(n + 1, 0);
+  for (const auto& [i, j] : pairs) ++g.offset[static_cast<std::size_t>(i) + 1];
+  for (std::size_t i = 0; i < n; ++i) g.offset[i + 1] += g.offset[i];
+  g.neighbour.reserve(pairs.size());
+  for (const auto& pair : pairs) g.neighbour.push_back(pair.second);
+  return g;
+}
+
+}  // namespace
+
+CoarseSpace::CoarseSpace(const ConstraintSet& cs, std::span<const Eigen::Vector3d> x,
+                         std::span<const std::uint8_t> fixed, int nodes_per_aggregate,
+                         bool rotations)
     : per_(rotations ? 6 : 3),
       aggregate_of_(x.size(), -1),
       arm_(x.size(), Eigen::Vector3d::Zero()) {
   if (nodes_per_aggregate < 4) {
     throw std::invalid_argument("CoarseSpace: nodes_per_aggregate must be >= 4");
   }
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  const std::size_t n = x.size();
   std::size_t free = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    if (fixed[i]) continue;
-    lo = lo.cwiseMin(x[i]);
-    hi = hi.cwiseMax(x[i]);
-    ++free;
-  }
+  for (std::size_t i = 0; i < n; ++i) free += fixed[i] ? 0 : 1;
   if (free == 0) return;
-  // Cell edge so that the bounding box holds about free / nodes_per_aggregate cells; the organ
-  // fills only part of its box, so cells are counted again below and the edge is not critical.
-  const Eigen::Vector3d extent = (hi - lo).cwiseMax(1e-12);
-  const double cells = std::max(1.0, static_cast<double>(free) / nodes_per_aggregate);
-  double h = std::cbrt(extent.prod() / cells);
-  std::map<std::array<long, 3>, std::vector<int>> grid;
-  auto cell_of = [&](const Eigen::Vector3d& p, double edge) {
-    return std::array<long, 3>{static_cast<long>(std::floor((p.x() - lo.x()) / edge)),
-                               static_cast<long>(std::floor((p.y() - lo.y()) / edge)),
-                               static_cast<long>(std::floor((p.z() - lo.z()) / edge))};
-  };
-  // Grow the cell until the occupied cells average the requested size (the box is mostly empty
-  // for a curved organ); a few passes at most.
-  for (int pass = 0; pass < 8; ++pass) {
-    grid.clear();
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      if (!fixed[i]) grid[cell_of(x[i], h)].push_back(static_cast<int>(i));
+  const NodeGraph graph = node_graph(cs, n);
+
+  // Farthest-point seeds in hop distance, each new seed relaxing the distances around it (a
+  // breadth-first search that stops where the old seeds are nearer): the cells of the seeds are
+  // a graph-Voronoi partition. Unreached nodes (another connected part) are the farthest.
+  constexpr int kUnreached = std::numeric_limits<int>::max();
+  const std::size_t wanted = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::lround(static_cast<double>(free) / nodes_per_aggregate)));
+  std::vector<int> distance(n, kUnreached), owner(n, -1);
+  std::vector<int> queue;
+  int seeds = 0;
+  for (;;) {
+    int far = -1;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!fixed[i] && (far < 0 || distance[i] > distance[static_cast<std::size_t>(far)]))
+        far = static_cast<int>(i);
     }
-    if (static_cast<double>(free) / static_cast<double>(grid.size()) >= 0.7 * nodes_per_aggregate) {
+    if (distance[static_cast<std::size_t>(far)] == 0) break;  // every free node is a seed
+    if (static_cast<std::size_t>(seeds) >= wanted &&
+        distance[static_cast<std::size_t>(far)] != kUnreached)
       break;
+    distance[static_cast<std::size_t>(far)] = 0;
+    owner[static_cast<std::size_t>(far)] = seeds;
+    queue.assign(1, far);
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const auto i = static_cast<std::size_t>(queue[head]);
+      for (int k = graph.offset[i]; k < graph.offset[i + 1]; ++k) {
+        const auto j = static_cast<std::size_t>(graph.neighbour[static_cast<std::size_t>(k)]);
+        if (fixed[j] || distance[j] <= distance[i] + 1) continue;
+        distance[j] = distance[i] + 1;
+        owner[j] = seeds;
+        queue.push_back(static_cast<int>(j));
+      }
     }
-    h *= 1.15;
+    ++seeds;
   }
-  // Small cells (a sliver of the organ in a corner cell) make near-singular rotation blocks:
-  // merge each into the nearest big cell.
-  std::vector<std::vector<int>> groups;
-  std::vector<std::vector<int>> small;
-  for (auto& [key, nodes] : grid) (nodes.size() >= 4 ? groups : small).push_back(nodes);
+
+  // Cells of fewer than 4 nodes (near-singular rotation blocks) join a neighbouring cell of 4 or
+  // more, passes until none is left that touches one.
+  std::vector<int> size(static_cast<std::size_t>(seeds), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (owner[i] >= 0) ++size[static_cast<std::size_t>(owner[i])];
+  }
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      const int from = owner[i];
+      if (from < 0 || size[static_cast<std::size_t>(from)] >= 4) continue;
+      for (int k = graph.offset[i]; k < graph.offset[i + 1]; ++k) {
+        const int to =
+            owner[static_cast<std::size_t>(graph.neighbour[static_cast<std::size_t>(k)])];
+        if (to < 0 || to == from) continue;
+        for (int& o : owner) {
+          if (o == from) o = to;
+        }
+        size[static_cast<std::size_t>(to)] += size[static_cast<std::size_t>(from)];
+        size[static_cast<std::size_t>(from)] = 0;
+        changed = true;
+        break;
+      }
+    }
+  }
+  std::vector<std::vector<int>> groups, small;
+  {
+    std::vector<std::vector<int>> members(static_cast<std::size_t>(seeds));
+    for (std::size_t i = 0; i < n; ++i) {
+      if (owner[i] >= 0) members[static_cast<std::size_t>(owner[i])].push_back(static_cast<int>(i));
+    }
+    for (auto& m : members) {
+      if (!m.empty()) (m.size() >= 4 ? groups : small).push_back(std::move(m));
+    }
+  }
+  // A part of fewer than 4 free nodes in all: to the aggregate with the nearest centroid.
   if (groups.empty()) {
     groups.emplace_back();
     for (auto& s : small) groups[0].insert(groups[0].end(), s.begin(), s.end());
@@ -87,12 +173,24 @@ CoarseSpace::CoarseSpace(std::span<const Eigen::Vector3d> x, std::span<const std
 }
 
 void CoarseSpace::apply_mask() {
-  members_.clear();
+  // members_ by aggregate (a counting sort), so that add_correction sums an aggregate's rows in
+  // registers and stores its coarse entries once.
+  member_offset_.assign(static_cast<std::size_t>(aggregates_) + 1, 0);
   for (std::size_t i = 0; i < base_aggregate_.size(); ++i) {
     const int g = base_aggregate_[i];
     const bool in = g >= 0 && !frozen_[i] && in_coarse_[static_cast<std::size_t>(g)];
     aggregate_of_[i] = in ? g : -1;
-    if (in) members_.push_back(static_cast<int>(i));
+    if (in) ++member_offset_[static_cast<std::size_t>(g) + 1];
+  }
+  for (int g = 0; g < aggregates_; ++g) {
+    member_offset_[static_cast<std::size_t>(g) + 1] += member_offset_[static_cast<std::size_t>(g)];
+  }
+  members_.resize(static_cast<std::size_t>(member_offset_.back()));
+  std::vector<int> next(member_offset_.begin(), member_offset_.end() - 1);
+  for (std::size_t i = 0; i < aggregate_of_.size(); ++i) {
+    const int g = aggregate_of_[i];
+    if (g >= 0)
+      members_[static_cast<std::size_t>(next[static_cast<std::size_t>(g)]++)] = static_cast<int>(i);
   }
 }
 
@@ -124,13 +222,23 @@ bool CoarseSpace::refresh(const LinearisedSystem& a, std::span<const Eigen::Vect
     arm_[i].setZero();
     if (base_aggregate_[i] >= 0) arm_[i] = x[i] - centre[base_aggregate_[i]];
   }
-  Eigen::MatrixXd ac = a.galerkin(*this);
+  Eigen::SparseMatrix<double> ac = a.galerkin(*this);
+  // A left-out aggregate's block is the identity (its rows are zero otherwise): decoupled.
   for (int g = 0; g < aggregates_; ++g) {
-    if (!in_coarse_[g]) ac.block(per_ * g, per_ * g, per_, per_).setIdentity();
+    if (in_coarse_[g]) continue;
+    for (int d = 0; d < per_; ++d) ac.coeffRef(per_ * g + d, per_ * g + d) = 1;
   }
-  Eigen::LLT<Eigen::MatrixXd> llt(ac);
-  if (llt.info() != Eigen::Success) return false;
-  factor_ = std::move(llt);
+  if (dofs() <= kDenseDofs) {
+    Eigen::LLT<Eigen::MatrixXd> llt{Eigen::MatrixXd(ac)};
+    if (llt.info() != Eigen::Success) return false;
+    dense_ = std::move(llt);
+    sparse_.reset();
+  } else {
+    ac.makeCompressed();
+    auto factor = std::make_unique<CoarseFactor>(ac);
+    if (factor->info() != Eigen::Success) return false;
+    sparse_ = std::move(factor);
+  }
   ready_ = true;
   return true;
 }
@@ -138,18 +246,32 @@ bool CoarseSpace::refresh(const LinearisedSystem& a, std::span<const Eigen::Vect
 void CoarseSpace::add_correction(std::span<const Eigen::Vector3d> r,
                                  std::span<Eigen::Vector3d> z) const {
   if (!ready_) return;
-  rc_.setZero();
-  for (const int i : members_) {
-    const int g = aggregate_of_[i];
-    rc_.segment<3>(per_ * g) += r[i];
-    if (per_ == 6) rc_.segment<3>(per_ * g + 3) += arm_[i].cross(r[i]);
+  for (int g = 0; g < aggregates_; ++g) {
+    Eigen::Vector3d t = Eigen::Vector3d::Zero(), w = Eigen::Vector3d::Zero();
+    for (int k = member_offset_[static_cast<std::size_t>(g)];
+         k < member_offset_[static_cast<std::size_t>(g) + 1]; ++k) {
+      const auto i = static_cast<std::size_t>(members_[static_cast<std::size_t>(k)]);
+      t += r[i];
+      if (per_ == 6) w += arm_[i].cross(r[i]);
+    }
+    rc_.segment<3>(per_ * g) = t;
+    if (per_ == 6) rc_.segment<3>(per_ * g + 3) = w;
   }
-  yc_ = rc_;
-  factor_.solveInPlace(yc_);
-  for (const int i : members_) {
-    const int g = aggregate_of_[i];
-    z[i] += yc_.segment<3>(per_ * g);
-    if (per_ == 6) z[i] += Eigen::Vector3d(yc_.segment<3>(per_ * g + 3)).cross(arm_[i]);
+  if (sparse_) {
+    yc_ = sparse_->solve(rc_);
+  } else {
+    yc_ = rc_;
+    dense_.solveInPlace(yc_);
+  }
+  for (int g = 0; g < aggregates_; ++g) {
+    const Eigen::Vector3d t = yc_.segment<3>(per_ * g);
+    const Eigen::Vector3d w =
+        per_ == 6 ? Eigen::Vector3d(yc_.segment<3>(per_ * g + 3)) : Eigen::Vector3d::Zero();
+    for (int k = member_offset_[static_cast<std::size_t>(g)];
+         k < member_offset_[static_cast<std::size_t>(g) + 1]; ++k) {
+      const auto i = static_cast<std::size_t>(members_[static_cast<std::size_t>(k)]);
+      z[i] += t + w.cross(arm_[i]);
+    }
   }
 }
 

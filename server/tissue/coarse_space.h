@@ -2,17 +2,27 @@
 // The coarse level of a two-level additive Schwarz preconditioner for the Euler system
 // A = M + h D + h^2 K (linearised_system.h):
 //   z = B^-1 r + P (P^T A P)^-1 P^T r,     B = block diagonal of A (block-Jacobi),
-// with P the rigid motions of spatial aggregates of the free nodes (Toselli & Widlund, "Domain
+// with P the rigid motions of aggregates of the free nodes (Toselli & Widlund, "Domain
 // Decomposition Methods", 2005, Ch. 2 and 3; the rigid-body coarse space of smoothed-aggregation
 // multigrid, Vanek, Mandel & Brezina 1996, without the smoothing). Block-Jacobi only removes
 // error that is local to a node; the error left after a contact appears or moves is smooth
 // over the whole organ (the kidney bends as a body), and CG needs tens of iterations to carry it
 // across the mesh one node layer per product. The coarse solve removes it in one step.
 //
+// The aggregates are grown on the mesh graph (nodes sharing a constraint), not cut from space:
+// graph-Voronoi cells of farthest-point seeds, each connected and of about the requested size.
+// Cells of a spatial grid sized from the bounding box fail on slender shapes: the box is mostly
+// empty, so the cells come out few and large, and one cell joins parts that only lie close (a
+// jaw and a hand, a leg and the tail), whose common rigid motion the body does not have. On
+// SOFA's raptor (docs/RESULTS.md, "Scaling") the grid left 68-71 CG iterations per step in
+// contact, block-Jacobi's count; connected cells of 50 nodes leave 21-28, of 25 nodes 17-20
+// (docs/PERFORMANCE.md, "Coarse space").
+//
 // An aggregate has 3 translation dofs, or 6 with rotations about its centroid (the Teschner
 // constraints are invariant under rigid motions, so a constraint inside one aggregate adds nothing
-// to P^T K P: only the coupling between aggregates and the mass do). The coarse matrix is dense
-// and small (3 or 6 x the aggregate count), factored by Cholesky; it is refreshed every few steps
+// to P^T K P: only the coupling between aggregates and the mass do). The coarse matrix is sparse
+// (an aggregate couples with its neighbours only) and factored by Cholesky, dense when small and
+// sparse (AMD ordering) when not; it is refreshed every few steps
 // (ImplicitSolverOptions::coarse_refresh_steps) because any SPD preconditioner keeps PCG exact:
 // a lagged one only costs iterations, never accuracy.
 //
@@ -25,22 +35,28 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
 namespace hvss::tissue {
 
 class LinearisedSystem;
+struct ConstraintSet;
 
 class CoarseSpace {
  public:
-  // Groups the free nodes into cells of a regular grid sized for about `nodes_per_aggregate`
-  // free nodes per cell (cells with fewer than 4 nodes join a neighbour's aggregate), at
-  // positions `x`.
-  CoarseSpace(std::span<const Eigen::Vector3d> x, std::span<const std::uint8_t> fixed,
-              int nodes_per_aggregate, bool rotations);
+  // Groups the free nodes into connected aggregates of about `nodes_per_aggregate` nodes on the
+  // graph of `cs` (nodes sharing a constraint or a binding): free / nodes_per_aggregate seeds by
+  // farthest-point sampling of hop distance, each free node to its nearest seed (every connected
+  // part of the free nodes gets a seed of its own); an aggregate with fewer than 4 nodes joins a
+  // neighbouring one (or, alone in its part, the one with the nearest centroid, at positions x).
+  CoarseSpace(const ConstraintSet& cs, std::span<const Eigen::Vector3d> x,
+              std::span<const std::uint8_t> fixed, int nodes_per_aggregate, bool rotations);
 
   int aggregate_count() const { return aggregates_; }
   int dofs() const { return aggregates_ * per_; }
@@ -70,9 +86,14 @@ class CoarseSpace {
   std::vector<std::uint8_t> frozen_;
   std::vector<std::uint8_t> in_coarse_;  // per aggregate, at the last refresh
   std::vector<int> aggregate_of_;
-  std::vector<int> members_;  // nodes with aggregate_of_ >= 0
+  // Nodes with aggregate_of_ >= 0, by aggregate: aggregate g's are
+  // members_[member_offset_[g] .. member_offset_[g + 1]).
+  std::vector<int> members_, member_offset_;
   std::vector<Eigen::Vector3d> arm_;
-  Eigen::LLT<Eigen::MatrixXd> factor_;
+  using CoarseFactor =
+      Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>>;
+  Eigen::LLT<Eigen::MatrixXd> dense_;
+  std::unique_ptr<CoarseFactor> sparse_;
   bool ready_ = false;
   mutable Eigen::VectorXd rc_, yc_;  // scratch of add_correction (no allocation per call)
 };

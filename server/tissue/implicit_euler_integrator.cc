@@ -82,7 +82,7 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
       options_.preconditioner == ImplicitSolverOptions::Preconditioner::two_level;
   if (two_level) {
     if (!coarse_) {
-      coarse_.emplace(s.position, s.fixed, options_.coarse_nodes_per_aggregate,
+      coarse_.emplace(cs, s.position, s.fixed, options_.coarse_nodes_per_aggregate,
                       options_.coarse_rotations);
       solves_since_refresh_ = options_.coarse_refresh_steps;
       masked_generation_ = generation - 1;

@@ -290,12 +290,60 @@ void corotational_rank_one_rows(const Row& r, Visit&& visit) {
   }
 }
 
+// P^T A P as 6x6 blocks of the aggregate pairs (s, t), s <= t, that couple (a 3-dof coarse space
+// uses their top-left 3x3); matrix() mirrors them (of a diagonal block it reads the upper
+// triangle). A table of aggregates^2 slots finds a pair's block in one lookup.
+class CoarseBlocks {
+ public:
+  using Block = Eigen::Matrix<double, 6, 6>;
+  explicit CoarseBlocks(int aggregates)
+      : n_(static_cast<std::size_t>(aggregates)), slot_(n_ * n_, -1) {}
+  Block& at(int s, int t) {
+    int& k = slot_[static_cast<std::size_t>(s) * n_ + static_cast<std::size_t>(t)];
+    if (k < 0) {
+      k = static_cast<int>(blocks_.size());
+      blocks_.emplace_back(Block::Zero());
+      pairs_.emplace_back(s, t);
+    }
+    return blocks_[static_cast<std::size_t>(k)];
+  }
+  Eigen::SparseMatrix<double> matrix(int per) const {
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(2 * blocks_.size() * static_cast<std::size_t>(per * per));
+    for (std::size_t k = 0; k < blocks_.size(); ++k) {
+      const auto [s, u] = pairs_[k];
+      const Block& b = blocks_[k];
+      for (int r = 0; r < per; ++r) {
+        for (int c = 0; c < per; ++c) {
+          if (s != u) {
+            t.emplace_back(per * s + r, per * u + c, b(r, c));
+            t.emplace_back(per * u + c, per * s + r, b(r, c));
+          } else if (r <= c) {
+            t.emplace_back(per * s + r, per * s + c, b(r, c));
+            if (r != c) t.emplace_back(per * s + c, per * s + r, b(r, c));
+          }
+        }
+      }
+    }
+    const auto dofs = static_cast<Eigen::Index>(static_cast<std::size_t>(per) * n_);
+    Eigen::SparseMatrix<double> out(dofs, dofs);
+    out.setFromTriplets(t.begin(), t.end());
+    return out;
+  }
+
+ private:
+  std::size_t n_;
+  std::vector<int> slot_;
+  std::vector<Block, Eigen::aligned_allocator<Block>> blocks_;
+  std::vector<std::pair<int, int>> pairs_;
+};
+
 // Accumulates rank-one rows w w^T of A into P^T A P: w has entries g_a on nodes a; its coarse
 // image has, per aggregate k, u_k = sum_{a in k} [g_a; arm_a x g_a] (translation; rotation).
 class GalerkinAccumulator {
  public:
-  GalerkinAccumulator(const CoarseSpace& c, Eigen::MatrixXd& out)
-      : agg_(c.aggregate_of()), arm_(c.arms()), per_(c.per_aggregate()), out_(out) {}
+  GalerkinAccumulator(const CoarseSpace& c, CoarseBlocks& out)
+      : agg_(c.aggregate_of()), arm_(c.arms()), out_(out) {}
 
   template <std::size_t N>
   void add(const std::array<mesh::Index, N>& nodes, const std::array<Eigen::Vector3d, N>& g) {
@@ -320,12 +368,12 @@ class GalerkinAccumulator {
     // Fixed-size blocks: a dynamic-size outer product here allocated a temporary per pair (the
     // FEM tier adds six rows per element, which made the refresh steps its p99).
     for (std::size_t s = 0; s < count; ++s) {
-      for (std::size_t t = 0; t < count; ++t) {
-        if (per_ == 6) {
-          out_.block<6, 6>(6 * key[s], 6 * key[t]).noalias() += u[s] * u[t].transpose();
+      out_.at(key[s], key[s]).noalias() += u[s] * u[s].transpose();
+      for (std::size_t t = s + 1; t < count; ++t) {
+        if (key[s] < key[t]) {
+          out_.at(key[s], key[t]).noalias() += u[s] * u[t].transpose();
         } else {
-          out_.block<3, 3>(3 * key[s], 3 * key[t]).noalias() +=
-              u[s].template head<3>() * u[t].template head<3>().transpose();
+          out_.at(key[t], key[s]).noalias() += u[t] * u[s].transpose();
         }
       }
     }
@@ -339,8 +387,7 @@ class GalerkinAccumulator {
     // P_i maps (t, w) to t + w x arm = t - [arm]x w.
     const Eigen::Vector3d& r = arm_[i];
     p.rightCols<3>() << 0, r.z(), -r.y(), -r.z(), 0, r.x(), r.y(), -r.x(), 0;
-    const Eigen::MatrixXd pp = p.leftCols(per_);
-    out_.block(per_ * k, per_ * k, per_, per_) += pp.transpose() * b * pp;
+    out_.at(k, k).noalias() += p.transpose() * b * p;
   }
 
  private:
@@ -353,14 +400,13 @@ class GalerkinAccumulator {
   }
   std::span<const int> agg_;
   std::span<const Eigen::Vector3d> arm_;
-  int per_;
-  Eigen::MatrixXd& out_;
+  CoarseBlocks& out_;
 };
 
 }  // namespace
 
-Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(coarse.dofs(), coarse.dofs());
+Eigen::SparseMatrix<double> LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
+  CoarseBlocks out(coarse.aggregate_count());
   GalerkinAccumulator acc(coarse, out);
   for (std::size_t i = 0; i < mass_.size(); ++i) {
     if (!fixed_[i])
@@ -405,7 +451,7 @@ Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
           acc.add(nodes, g);
         });
   }
-  return out;
+  return out.matrix(coarse.per_aggregate());
 }
 
 Eigen::SparseMatrix<double> LinearisedSystem::assembled() const {

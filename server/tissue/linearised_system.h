@@ -71,7 +71,8 @@ class LinearisedSystem {
   // invariant: exactly for the Gauss-Newton rows; the small curvature part of stretched edges and
   // of stretched bindings inside an aggregate is dropped, which a preconditioner may) and are
   // skipped, as are fixed nodes.
-  Eigen::MatrixXd galerkin(const CoarseSpace& coarse) const;
+  // Sparse: an aggregate couples with the aggregates its rows reach.
+  Eigen::SparseMatrix<double> galerkin(const CoarseSpace& coarse) const;
 
   // Gershgorin row sums of W A W with W = diag(w): row_i = sum_j |A_ij| w_i w_j (block 2-norms
   // bounded by their rank-one structure), for the explicit stability bound.

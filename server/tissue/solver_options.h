@@ -36,8 +36,8 @@ struct ImplicitSolverOptions {
   // slower than two_level on the kidney: docs/PERFORMANCE_TISSUE.md, session 5).
   enum class Preconditioner { block_jacobi, two_level, sparse_factor };
   Preconditioner preconditioner = Preconditioner::two_level;
-  int coarse_nodes_per_aggregate = 100;
-  bool coarse_rotations = true;  // 6 dofs per aggregate (3 without)
+  int coarse_nodes_per_aggregate = 50;  // connected aggregates of the mesh graph (coarse_space.h)
+  bool coarse_rotations = true;         // 6 dofs per aggregate (3 without)
   // P^T A P is rebuilt and refactored every this many solves (a lagged SPD preconditioner keeps
   // CG exact; it only costs iterations).
   int coarse_refresh_steps = 25;

@@ -441,9 +441,9 @@ TEST(CorotationalTet, GalerkinMatrixEqualsPTransposeAP) {
   std::vector<Eigen::Vector3d> f(m.state.position.size(), Eigen::Vector3d::Zero());
   a.linearise(m.constraints, m.state.position, m.state.velocity, m.state.mass, m.state.fixed,
               {1, 2e-3, 4e-6}, f, {});
-  CoarseSpace c(m.state.position, m.state.fixed, 20, true);
+  CoarseSpace c(m.constraints, m.state.position, m.state.fixed, 20, true);
   ASSERT_TRUE(c.refresh(a, m.state.position));
-  const Eigen::MatrixXd ac = a.galerkin(c);
+  const Eigen::MatrixXd ac(a.galerkin(c));
   const std::size_t n = m.state.position.size();
   const int per = c.per_aggregate();
   auto column = [&](int k) {

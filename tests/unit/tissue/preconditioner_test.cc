@@ -49,7 +49,7 @@ LinearisedSystem euler_system(const BuiltModel& m) {
 
 TEST(CoarseSpace, AggregatesCoverEveryFreeNodeAndNoFixedOne) {
   const BuiltModel m = clamped_bar();
-  const CoarseSpace c(m.state.position, m.state.fixed, 40, true);
+  const CoarseSpace c(m.constraints, m.state.position, m.state.fixed, 40, true);
   EXPECT_GE(c.aggregate_count(), 3);
   std::vector<int> size(c.aggregate_count(), 0);
   for (std::size_t i = 0; i < m.state.position.size(); ++i) {
@@ -67,15 +67,61 @@ TEST(CoarseSpace, AggregatesCoverEveryFreeNodeAndNoFixedOne) {
   EXPECT_EQ(c.dofs(), 6 * c.aggregate_count());
 }
 
+// Two bars 1 mm apart, each clamped at x = 0 and not bound to each other (a jaw and a hand):
+// aggregates grow on the mesh graph, so none holds nodes of both bars however close they lie, and
+// each is connected through its own constraints.
+TEST(CoarseSpace, AggregatesAreConnectedAndDoNotJoinPartsThatOnlyLieClose) {
+  BodySpec upper =
+      testing::box_body("upper", 16, 2, 2, {0.08, 0.01, 0.01}, testing::soft_material(0.01));
+  BodySpec lower = testing::box_body("lower", 16, 2, 2, {0.08, 0.01, 0.01},
+                                     testing::soft_material(0.01), {0, 0, -0.011});
+  upper.fixed_nodes = testing::nodes_with_x_below(upper.mesh, 1e-9);
+  lower.fixed_nodes = testing::nodes_with_x_below(lower.mesh, 1e-9);
+  const std::vector<BodySpec> bodies{upper, lower};
+  const BuiltModel m = build_model(bodies, {});
+  const CoarseSpace c(m.constraints, m.state.position, m.state.fixed, 20, true);
+  const std::size_t n = m.state.position.size();
+  const auto first_lower = static_cast<std::size_t>(upper.mesh.points.size());
+  ASSERT_GE(c.aggregate_count(), 4);
+  std::vector<std::set<int>> neighbours(n);
+  for (const DistanceConstraint& e : m.constraints.distance) {
+    neighbours[e.nodes[0]].insert(static_cast<int>(e.nodes[1]));
+    neighbours[e.nodes[1]].insert(static_cast<int>(e.nodes[0]));
+  }
+  for (int g = 0; g < c.aggregate_count(); ++g) {
+    std::vector<int> members;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (c.aggregate_of()[i] == g) members.push_back(static_cast<int>(i));
+    }
+    ASSERT_GE(members.size(), 4u) << g;
+    const bool in_lower = static_cast<std::size_t>(members.front()) >= first_lower;
+    for (int i : members) {
+      EXPECT_EQ(static_cast<std::size_t>(i) >= first_lower, in_lower) << "aggregate " << g;
+    }
+    // Connected: a search from one member inside the aggregate reaches all of them.
+    std::set<int> reached{members.front()};
+    std::vector<int> stack{members.front()};
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      for (int j : neighbours[static_cast<std::size_t>(i)]) {
+        if (c.aggregate_of()[static_cast<std::size_t>(j)] == g && reached.insert(j).second)
+          stack.push_back(j);
+      }
+    }
+    EXPECT_EQ(reached.size(), members.size()) << "aggregate " << g;
+  }
+}
+
 // The coarse matrix is P^T A P: checked column by column against products A (P e_k), for a
 // state at rest (no stretched edge, where the dropped curvature terms vanish).
 TEST(CoarseSpace, GalerkinMatrixEqualsPTransposeAP) {
   for (bool rotations : {false, true}) {
     const BuiltModel m = clamped_bar();
     const LinearisedSystem a = euler_system(m);
-    CoarseSpace c(m.state.position, m.state.fixed, 40, rotations);
+    CoarseSpace c(m.constraints, m.state.position, m.state.fixed, 40, rotations);
     ASSERT_TRUE(c.refresh(a, m.state.position));
-    const Eigen::MatrixXd ac = a.galerkin(c);
+    const Eigen::MatrixXd ac(a.galerkin(c));
     const std::size_t n = m.state.position.size();
     const int per = c.per_aggregate();
     // Column k of P: the rigid motion k of one aggregate (translation t or rotation w x arm).
@@ -139,7 +185,7 @@ TEST(CoarseSpace, TwoLevelSolvesTheSameSystemInFewerIterations) {
   std::mt19937 rng(7);
   perturb(m, rng);
   const LinearisedSystem a = euler_system(m);
-  CoarseSpace coarse(m.state.position, m.state.fixed, 40, true);
+  CoarseSpace coarse(m.constraints, m.state.position, m.state.fixed, 40, true);
   ASSERT_TRUE(coarse.refresh(a, m.state.position));
   const Solve jacobi = solve(m, a, nullptr);
   const Solve two_level = solve(m, a, &coarse);
@@ -163,7 +209,7 @@ TEST(CoarseSpace, TwoLevelSolvesTheSameSystemInFewerIterations) {
 TEST(CoarseSpace, LaggedCoarseMatrixStillSolvesExactly) {
   BuiltModel m = clamped_bar();
   const LinearisedSystem at_rest = euler_system(m);
-  CoarseSpace coarse(m.state.position, m.state.fixed, 40, true);
+  CoarseSpace coarse(m.constraints, m.state.position, m.state.fixed, 40, true);
   ASSERT_TRUE(coarse.refresh(at_rest, m.state.position));
   std::mt19937 rng(11);
   perturb(m, rng);

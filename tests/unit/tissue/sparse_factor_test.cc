@@ -127,7 +127,7 @@ Solve solve(const BuiltModel& m, const System& s, const SparseFactor* factor) {
     if (s.frozen[i]) continue;
     if (m.state.position[i].x() > 0.075) b[i] = kDt * Eigen::Vector3d(0, 0, -0.01);
   }
-  CoarseSpace coarse(m.state.position, s.frozen, 20, true);
+  CoarseSpace coarse(m.constraints, m.state.position, s.frozen, 20, true);
   EXPECT_TRUE(coarse.refresh(s.a, m.state.position));
   const auto inv = s.a.inverse_block_diagonal();
   CgWorkspace ws;
