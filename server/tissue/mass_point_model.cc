@@ -179,8 +179,12 @@ void MassPointModel::step(double dt) {
   // Region sleeping's active-set iteration (active_region.h): a step whose wake front is not
   // quiet is redone with the front woken, widened by 1, 2, 3, 4, 5 rings (15 layers in all;
   // doubling rings reached as far but woke up to 8 layers more than a front needed), then with
-  // every node awake.
+  // every node awake; already after the second retry when more than half of the free nodes are
+  // awake by then (a contact starting on the kidney: 3-5 retries of most of the organ were its
+  // p99 steps; solving it whole from there cut its p99 step by a third at the same force error,
+  // docs/PERFORMANCE.md; a local touch on a small bar settles within the first two).
   constexpr int kMaxRetries = 5;
+  constexpr int kRetriesBeforeWhole = 2;
   const bool may_retry = m.options.sleeping && m.region.awake_count() < m.region.free_count();
   if (may_retry) {
     m.saved_position = s.position;
@@ -219,7 +223,8 @@ void MassPointModel::step(double dt) {
     // Still not quiet after the widened retries: the disturbance reaches further than 15 layers,
     // so solve it whole (a front left to advance over the next steps lagged the awake run's tool
     // force by up to 0.07 N on the kidney scene, measured).
-    if (attempt == kMaxRetries) {
+    if (attempt == kMaxRetries ||
+        (attempt >= kRetriesBeforeWhole && 2 * m.region.awake_count() > m.region.free_count())) {
       m.region.wake_all();
     } else {
       m.region.wake_around(woken, attempt + 1, cs, s.position, s.velocity);
