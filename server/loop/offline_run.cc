@@ -44,8 +44,9 @@ StepObserver trace_steps(trace::TraceOutput& out) {
 OfflineSummary run_offline(Simulation& sim, const Trajectory& path, const StepObserver& observe) {
   OfflineSummary out;
   const long steps = static_cast<long>(std::ceil(path.duration() / sim.period() - 1e-9));
-  std::vector<double> step_us;
+  std::vector<double> step_us, step_cpu_us, contact_cpu_us;
   step_us.reserve(static_cast<std::size_t>(steps));
+  step_cpu_us.reserve(static_cast<std::size_t>(steps));
   const double cpu_start = stats::thread_cpu_seconds();
   const tissue::SolverTotals& totals = sim.tissue().model.solver_totals();
   const tissue::SolverTotals start = totals;
@@ -55,7 +56,10 @@ OfflineSummary run_offline(Simulation& sim, const Trajectory& path, const StepOb
     // The tool is where the path is at the end of this step.
     const Eigen::Vector3d target = path.position(static_cast<double>(i + 1) * sim.period());
     const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = stats::thread_cpu_seconds();
     const StepResult r = sim.step(target);
+    step_cpu_us.push_back(1e6 * (stats::thread_cpu_seconds() - cpu0));
+    if (r.contact) contact_cpu_us.push_back(step_cpu_us.back());
     const double us =
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     step_us.push_back(us);
@@ -74,6 +78,13 @@ OfflineSummary run_offline(Simulation& sim, const Trajectory& path, const StepOb
   out.realtime_factor = out.cpu_ms > 0 ? out.sim_ms / out.cpu_ms : 0;
   out.step_us_median = stats::percentile(step_us, 0.5);
   out.step_us_p99 = stats::percentile(step_us, 0.99);
+  out.step_cpu_us_median = stats::percentile(step_cpu_us, 0.5);
+  out.step_cpu_us_p99 = stats::percentile(step_cpu_us, 0.99);
+  out.contact_steps = static_cast<long>(contact_cpu_us.size());
+  if (!contact_cpu_us.empty()) {
+    out.contact_step_cpu_us_median = stats::percentile(contact_cpu_us, 0.5);
+    out.contact_step_cpu_us_p99 = stats::percentile(contact_cpu_us, 0.99);
+  }
   out.cg_iterations_mean =
       steps > 0 ? static_cast<double>(cg_iterations) / static_cast<double>(steps) : 0;
   if (totals.budget_hits > start.budget_hits) out.worst_residual_left = totals.worst_residual_left;

@@ -15,8 +15,15 @@ struct OfflineSummary {
   double sim_ms = 0;
   double cpu_ms = 0;           // CPU time of the simulation thread
   double realtime_factor = 0;  // sim_ms / cpu_ms: > 1 is faster than real time on one core
-  double step_us_median = 0;
+  double step_us_median = 0;  // wall time
   double step_us_p99 = 0;
+  // Thread CPU time per step: what a step costs on a shared machine, where the wall time also
+  // counts the time other processes held the core.
+  double step_cpu_us_median = 0;
+  double step_cpu_us_p99 = 0;
+  long contact_steps = 0;  // steps with a tool in contact, and their CPU time per step
+  double contact_step_cpu_us_median = 0;
+  double contact_step_cpu_us_p99 = 0;
   double peak_force_n = 0;
   double max_penetration_m = 0;
   int non_finite_steps = 0;
