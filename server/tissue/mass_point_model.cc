@@ -217,6 +217,12 @@ void MassPointModel::step(double dt) {
     if (!may_retry) break;
     const std::span<const int> woken = m.region.front(cs, s, m.loads, thresholds);
     if (woken.empty()) break;
+    // Out of time: keep this attempt; the front is still there at the next step's first solve,
+    // whose retries take it up.
+    if (deadline.clock != nullptr && (*deadline.clock)() >= deadline.at) {
+      m.stats.budget_hit = true;
+      break;
+    }
     s.position = m.saved_position;
     s.velocity = m.saved_velocity;
     if (m.kind == IntegratorKind::implicit_euler) m.implicit.restore_warm_start();

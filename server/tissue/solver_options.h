@@ -51,7 +51,9 @@ struct ImplicitSolverOptions {
   // stays as bounded as the warm start. The step reports the hit (StepStats::budget_hit and the
   // residual left) and carries the unsolved part into the next step (implicit_euler_integrator.h).
   // 0: no deadline (a step always runs to cg_tolerance or cg_max_iterations). Scenes set it from
-  // the server period (scene.proto, solver.step_budget_fraction).
+  // the server period (scene.proto, solver.step_budget_fraction). A region-sleeping retry
+  // (active_region.h) is not started once the deadline has passed: the step keeps its attempt and
+  // the next step's solve takes up the front.
   double step_budget = 0;
   int cg_budget_min_iterations = 1;
   // The deadline's clock [s]; empty: the calling thread's CPU time (stats::thread_cpu_seconds),
@@ -80,8 +82,9 @@ struct StepStats {
   bool asleep = false;    // the step was skipped: the model sleeps
   int awake_nodes = 0;    // free nodes the step integrated (region sleeping)
   int sleep_retries = 0;  // times the step was redone with a wider awake region (active_region.h)
-  // CG stopped on ImplicitSolverOptions::step_budget before it converged; cg_relative_residual
-  // is then what it left (|b - A dv| / |b|), carried into the next step.
+  // CG stopped on ImplicitSolverOptions::step_budget before it converged (cg_relative_residual
+  // is then what it left, |b - A dv| / |b|, carried into the next step), or a sleeping retry was
+  // skipped on it.
   bool budget_hit = false;
 };
 

@@ -184,5 +184,39 @@ TEST(StepBudget, ASustainedBudgetStaysFiniteAndReachesTheLoadedShape) {
   }
 }
 
+TEST(StepBudget, AnExpiredDeadlineStartsNoSleepingRetry) {
+  // Both blocks fall asleep at rest, then a load wakes their free end: the run without a budget
+  // redoes that step with a wider awake region; the one whose deadline has passed after one
+  // product keeps its first attempt and reports it, and its next steps take up the front.
+  ImplicitSolverOptions sleeping;  // the defaults: region sleeping on
+  auto clock = std::make_unique<VirtualClock>();
+  ImplicitSolverOptions o = sleeping;
+  o.step_budget = 1;
+  o.clock = clock->reader();
+  MassPointModel full = clamped_block(sleeping), cut = clamped_block(o);
+  for (int k = 0; k < 30; ++k) {
+    full.step(kDt);
+    cut.step(kDt);
+  }
+  ASSERT_TRUE(full.asleep());
+  ASSERT_TRUE(cut.asleep());
+  load_end(full, kLoad);
+  load_end(cut, kLoad);
+  full.step(kDt);
+  cut.step(kDt);
+  ASSERT_GT(full.last_step_stats().sleep_retries, 0);
+  EXPECT_EQ(cut.last_step_stats().sleep_retries, 0);
+  EXPECT_TRUE(cut.last_step_stats().budget_hit);
+  const int awake_first = cut.awake_node_count();
+  clock->running = false;  // from here on the deadline never passes
+  for (int k = 0; k < 50; ++k) {
+    cut.step(kDt);
+    full.step(kDt);
+    ASSERT_TRUE(cut.finite()) << k;
+  }
+  EXPECT_GT(cut.awake_node_count(), awake_first);
+  EXPECT_NEAR(end_deflection(cut), end_deflection(full), 0.05 * std::abs(end_deflection(full)));
+}
+
 }  // namespace
 }  // namespace hvss::tissue
