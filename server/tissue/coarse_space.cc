@@ -200,32 +200,55 @@ void CoarseSpace::mask(std::span<const std::uint8_t> frozen) {
 }
 
 bool CoarseSpace::refresh(const LinearisedSystem& a, std::span<const Eigen::Vector3d> x) {
+  begin_refresh(x);
+  refresh_part(a, 0, 1);
+  return finish_refresh();
+}
+
+void CoarseSpace::begin_refresh(std::span<const Eigen::Vector3d> x) {
+  const std::size_t n = base_aggregate_.size();
   // Aggregates with at least 4 unmasked nodes (3 non-collinear ones fix a rigid motion).
   std::vector<int> awake(static_cast<std::size_t>(aggregates_), 0);
-  for (std::size_t i = 0; i < base_aggregate_.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     if (base_aggregate_[i] >= 0 && !frozen_[i])
       ++awake[static_cast<std::size_t>(base_aggregate_[i])];
   }
-  for (int g = 0; g < aggregates_; ++g) in_coarse_[g] = awake[g] >= 4 ? 1 : 0;
-  apply_mask();
+  pending_in_coarse_.resize(static_cast<std::size_t>(aggregates_));
+  for (int g = 0; g < aggregates_; ++g) pending_in_coarse_[g] = awake[g] >= 4 ? 1 : 0;
+  pending_aggregate_of_.assign(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int g = base_aggregate_[i];
+    if (g >= 0 && !frozen_[i] && pending_in_coarse_[static_cast<std::size_t>(g)])
+      pending_aggregate_of_[i] = g;
+  }
   // Rotation arms about each aggregate's current centroid, for every node of the aggregation
   // (a node the mask lets in later uses the same arms in P and P^T, so B stays symmetric).
   std::vector<Eigen::Vector3d> centre(aggregates_, Eigen::Vector3d::Zero());
   std::vector<int> count(aggregates_, 0);
-  for (std::size_t i = 0; i < x.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     if (base_aggregate_[i] < 0) continue;
     centre[base_aggregate_[i]] += x[i];
     ++count[base_aggregate_[i]];
   }
   for (int g = 0; g < aggregates_; ++g) centre[g] /= std::max(1, count[g]);
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    arm_[i].setZero();
-    if (base_aggregate_[i] >= 0) arm_[i] = x[i] - centre[base_aggregate_[i]];
+  pending_arm_.assign(n, Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (base_aggregate_[i] >= 0) pending_arm_[i] = x[i] - centre[base_aggregate_[i]];
   }
-  Eigen::SparseMatrix<double> ac = a.galerkin(*this);
+  pending_ = std::make_unique<CoarseBlocks>(aggregates_);
+}
+
+void CoarseSpace::refresh_part(const LinearisedSystem& a, int part, int parts) {
+  if (pending_) a.add_galerkin(pending_aggregate_of_, pending_arm_, part, parts, *pending_);
+}
+
+bool CoarseSpace::finish_refresh() {
+  if (!pending_) return false;
+  const std::unique_ptr<CoarseBlocks> blocks = std::move(pending_);
+  Eigen::SparseMatrix<double> ac = blocks->matrix(per_);
   // A left-out aggregate's block is the identity (its rows are zero otherwise): decoupled.
   for (int g = 0; g < aggregates_; ++g) {
-    if (in_coarse_[g]) continue;
+    if (pending_in_coarse_[g]) continue;
     for (int d = 0; d < per_; ++d) ac.coeffRef(per_ * g + d, per_ * g + d) = 1;
   }
   if (dofs() <= kDenseDofs) {
@@ -239,6 +262,11 @@ bool CoarseSpace::refresh(const LinearisedSystem& a, std::span<const Eigen::Vect
     if (factor->info() != Eigen::Success) return false;
     sparse_ = std::move(factor);
   }
+  // The new P: its aggregates and arms, with the mask as it is now (it may have changed since
+  // begin_refresh: a masked P keeps B SPD, see the header).
+  in_coarse_ = pending_in_coarse_;
+  arm_.swap(pending_arm_);
+  apply_mask();
   ready_ = true;
   return true;
 }

@@ -41,12 +41,61 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace hvss::tissue {
 
 class LinearisedSystem;
 struct ConstraintSet;
+
+// P^T A P as 6x6 blocks of the aggregate pairs (s, t), s <= t, that couple (a 3-dof coarse space
+// uses their top-left 3x3); matrix() mirrors them (of a diagonal block it reads the upper
+// triangle). A table of aggregates^2 slots finds a pair's block in one lookup.
+class CoarseBlocks {
+ public:
+  using Block = Eigen::Matrix<double, 6, 6>;
+  explicit CoarseBlocks(int aggregates)
+      : n_(static_cast<std::size_t>(aggregates)), slot_(n_ * n_, -1) {}
+  Block& at(int s, int t) {
+    int& k = slot_[static_cast<std::size_t>(s) * n_ + static_cast<std::size_t>(t)];
+    if (k < 0) {
+      k = static_cast<int>(blocks_.size());
+      blocks_.emplace_back(Block::Zero());
+      pairs_.emplace_back(s, t);
+    }
+    return blocks_[static_cast<std::size_t>(k)];
+  }
+  Eigen::SparseMatrix<double> matrix(int per) const {
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(2 * blocks_.size() * static_cast<std::size_t>(per * per));
+    for (std::size_t k = 0; k < blocks_.size(); ++k) {
+      const auto [s, u] = pairs_[k];
+      const Block& b = blocks_[k];
+      for (int r = 0; r < per; ++r) {
+        for (int c = 0; c < per; ++c) {
+          if (s != u) {
+            t.emplace_back(per * s + r, per * u + c, b(r, c));
+            t.emplace_back(per * u + c, per * s + r, b(r, c));
+          } else if (r <= c) {
+            t.emplace_back(per * s + r, per * s + c, b(r, c));
+            if (r != c) t.emplace_back(per * s + c, per * s + r, b(r, c));
+          }
+        }
+      }
+    }
+    const auto dofs = static_cast<Eigen::Index>(static_cast<std::size_t>(per) * n_);
+    Eigen::SparseMatrix<double> out(dofs, dofs);
+    out.setFromTriplets(t.begin(), t.end());
+    return out;
+  }
+
+ private:
+  std::size_t n_;
+  std::vector<int> slot_;
+  std::vector<Block, Eigen::aligned_allocator<Block>> blocks_;
+  std::vector<std::pair<int, int>> pairs_;
+};
 
 class CoarseSpace {
  public:
@@ -65,6 +114,15 @@ class CoarseSpace {
   // Returns false (and keeps the previous factor) if the coarse matrix is not positive definite.
   bool refresh(const LinearisedSystem& a, std::span<const Eigen::Vector3d> x);
   bool ready() const { return ready_; }
+  // The same spread over solves: begin_refresh fixes the new P (the current mask, arms from x),
+  // each refresh_part adds a part of the system linearised then (LinearisedSystem::add_galerkin),
+  // finish_refresh factors the sum and puts it and its P in use. Its parts come from different
+  // steps' systems: each is PSD, the mass makes the sum SPD, so it is a valid coarse matrix (of a
+  // system between those steps'); until it is finished the previous one stays in use.
+  void begin_refresh(std::span<const Eigen::Vector3d> x);
+  void refresh_part(const LinearisedSystem& a, int part, int parts);
+  bool finish_refresh();
+  bool refreshing() const { return pending_ != nullptr; }
 
   // Takes the nodes with frozen[i] != 0 (fixed or asleep) out of P; keeps the factor.
   void mask(std::span<const std::uint8_t> frozen);
@@ -90,6 +148,12 @@ class CoarseSpace {
   // members_[member_offset_[g] .. member_offset_[g + 1]).
   std::vector<int> members_, member_offset_;
   std::vector<Eigen::Vector3d> arm_;
+  // The refresh under way: its blocks, and the P they are for (in_coarse_, aggregate_of_ and arm_
+  // once it is finished).
+  std::unique_ptr<CoarseBlocks> pending_;
+  std::vector<std::uint8_t> pending_in_coarse_;
+  std::vector<int> pending_aggregate_of_;
+  std::vector<Eigen::Vector3d> pending_arm_;
   using CoarseFactor =
       Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>>;
   Eigen::LLT<Eigen::MatrixXd> dense_;

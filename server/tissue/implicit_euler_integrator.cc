@@ -80,12 +80,14 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
   const double absolute = dt * options_.cg_force_floor * std::sqrt(static_cast<double>(free));
   const bool two_level =
       options_.preconditioner == ImplicitSolverOptions::Preconditioner::two_level;
+  deferred_ = false;
   if (two_level) {
+    bool restart = false;
     if (!coarse_) {
       coarse_.emplace(cs, s.position, s.fixed, options_.coarse_nodes_per_aggregate,
                       options_.coarse_rotations);
-      solves_since_refresh_ = options_.coarse_refresh_steps;
       masked_generation_ = generation - 1;
+      restart = true;
     }
     if (generation != masked_generation_) {
       // A lagged coarse matrix with the new mask is still an SPD preconditioner (coarse_space.h);
@@ -93,14 +95,32 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
       coarse_->mask(frozen);
       masked_generation_ = generation;
       const int now = static_cast<int>(free);
-      if (5 * std::abs(now - awake_at_refresh_) > std::max(awake_at_refresh_, 1)) {
-        solves_since_refresh_ = options_.coarse_refresh_steps;
-      }
+      if (5 * std::abs(now - awake_at_refresh_) > std::max(awake_at_refresh_, 1)) restart = true;
     }
-    if (solves_since_refresh_ >= options_.coarse_refresh_steps) {
-      coarse_->refresh(system_, s.position);
+    // A refresh is spread over coarse_refresh_parts solves (the first is made at once): one
+    // whole refresh was the p99 step (1.3 ms on the kidney, 3-4 ms on the 2x kidney).
+    if (restart ||
+        (solves_since_refresh_ >= options_.coarse_refresh_steps && !coarse_->refreshing())) {
+      coarse_->begin_refresh(s.position);
+      refresh_parts_ = coarse_->ready() ? std::max(1, options_.coarse_refresh_parts) : 1;
+      refresh_part_ = 0;
       solves_since_refresh_ = 0;
       awake_at_refresh_ = static_cast<int>(free);
+    }
+    if (coarse_->refreshing()) {
+      // Under a deadline a part waits while the time left is less than the last part took (the
+      // coarse matrix in use stays valid), for up to 4 refresh periods.
+      const bool fits = deadline.clock == nullptr || !coarse_->ready() ||
+                        solves_since_refresh_ >= 4 * options_.coarse_refresh_steps ||
+                        (*deadline.clock)() + part_cost_ <= deadline.at;
+      if (fits) {
+        const double start = deadline.clock != nullptr ? (*deadline.clock)() : 0;
+        coarse_->refresh_part(system_, refresh_part_, refresh_parts_);
+        if (++refresh_part_ == refresh_parts_) coarse_->finish_refresh();
+        if (deadline.clock != nullptr) part_cost_ = (*deadline.clock)() - start;
+      } else {
+        deferred_ = true;
+      }
     }
     ++solves_since_refresh_;
   }

@@ -68,6 +68,8 @@ class ImplicitEulerIntegrator {
     prev2_dv_ = saved_[2];
     carry_ = saved_[3];
   }
+  // Whether the last step put off part of a coarse refresh because its deadline was near.
+  bool deferred_work() const { return deferred_; }
   // The coarse level of the two-level preconditioner, if one was built (for tests and benches).
   const CoarseSpace* coarse_space() const { return coarse_ ? &*coarse_ : nullptr; }
 
@@ -86,6 +88,9 @@ class ImplicitEulerIntegrator {
   int solves_since_refresh_ = 0;
   std::uint64_t masked_generation_ = 0;  // of the active set the coarse mask was made for
   int awake_at_refresh_ = 0;
+  int refresh_part_ = 0, refresh_parts_ = 1;  // of the coarse refresh under way
+  double part_cost_ = 0;  // of the last part of a coarse refresh, on the deadline's clock
+  bool deferred_ = false;
 };
 
 }  // namespace hvss::tissue

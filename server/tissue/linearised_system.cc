@@ -290,60 +290,13 @@ void corotational_rank_one_rows(const Row& r, Visit&& visit) {
   }
 }
 
-// P^T A P as 6x6 blocks of the aggregate pairs (s, t), s <= t, that couple (a 3-dof coarse space
-// uses their top-left 3x3); matrix() mirrors them (of a diagonal block it reads the upper
-// triangle). A table of aggregates^2 slots finds a pair's block in one lookup.
-class CoarseBlocks {
- public:
-  using Block = Eigen::Matrix<double, 6, 6>;
-  explicit CoarseBlocks(int aggregates)
-      : n_(static_cast<std::size_t>(aggregates)), slot_(n_ * n_, -1) {}
-  Block& at(int s, int t) {
-    int& k = slot_[static_cast<std::size_t>(s) * n_ + static_cast<std::size_t>(t)];
-    if (k < 0) {
-      k = static_cast<int>(blocks_.size());
-      blocks_.emplace_back(Block::Zero());
-      pairs_.emplace_back(s, t);
-    }
-    return blocks_[static_cast<std::size_t>(k)];
-  }
-  Eigen::SparseMatrix<double> matrix(int per) const {
-    std::vector<Eigen::Triplet<double>> t;
-    t.reserve(2 * blocks_.size() * static_cast<std::size_t>(per * per));
-    for (std::size_t k = 0; k < blocks_.size(); ++k) {
-      const auto [s, u] = pairs_[k];
-      const Block& b = blocks_[k];
-      for (int r = 0; r < per; ++r) {
-        for (int c = 0; c < per; ++c) {
-          if (s != u) {
-            t.emplace_back(per * s + r, per * u + c, b(r, c));
-            t.emplace_back(per * u + c, per * s + r, b(r, c));
-          } else if (r <= c) {
-            t.emplace_back(per * s + r, per * s + c, b(r, c));
-            if (r != c) t.emplace_back(per * s + c, per * s + r, b(r, c));
-          }
-        }
-      }
-    }
-    const auto dofs = static_cast<Eigen::Index>(static_cast<std::size_t>(per) * n_);
-    Eigen::SparseMatrix<double> out(dofs, dofs);
-    out.setFromTriplets(t.begin(), t.end());
-    return out;
-  }
-
- private:
-  std::size_t n_;
-  std::vector<int> slot_;
-  std::vector<Block, Eigen::aligned_allocator<Block>> blocks_;
-  std::vector<std::pair<int, int>> pairs_;
-};
-
 // Accumulates rank-one rows w w^T of A into P^T A P: w has entries g_a on nodes a; its coarse
 // image has, per aggregate k, u_k = sum_{a in k} [g_a; arm_a x g_a] (translation; rotation).
 class GalerkinAccumulator {
  public:
-  GalerkinAccumulator(const CoarseSpace& c, CoarseBlocks& out)
-      : agg_(c.aggregate_of()), arm_(c.arms()), out_(out) {}
+  GalerkinAccumulator(std::span<const int> aggregate_of, std::span<const Eigen::Vector3d> arm,
+                      CoarseBlocks& out)
+      : agg_(aggregate_of), arm_(arm), out_(out) {}
 
   template <std::size_t N>
   void add(const std::array<mesh::Index, N>& nodes, const std::array<Eigen::Vector3d, N>& g) {
@@ -407,13 +360,23 @@ class GalerkinAccumulator {
 
 Eigen::SparseMatrix<double> LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
   CoarseBlocks out(coarse.aggregate_count());
-  GalerkinAccumulator acc(coarse, out);
-  for (std::size_t i = 0; i < mass_.size(); ++i) {
+  add_galerkin(coarse.aggregate_of(), coarse.arms(), 0, 1, out);
+  return out.matrix(coarse.per_aggregate());
+}
+
+void LinearisedSystem::add_galerkin(std::span<const int> agg, std::span<const Eigen::Vector3d> arm,
+                                    int part, int parts, CoarseBlocks& out) const {
+  GalerkinAccumulator acc(agg, arm, out);
+  const auto first = static_cast<std::size_t>(part), stride = static_cast<std::size_t>(parts);
+  for (std::size_t i = first; i < mass_.size(); i += stride) {
     if (!fixed_[i])
       acc.add_node(static_cast<mesh::Index>(i), mass_[i] * Eigen::Matrix3d::Identity());
   }
-  for (const ExternalStiffness& e : external_) acc.add_node(e.node, e.stiffness);
-  for (const DistanceRow& r : distance_) {
+  for (std::size_t k = first; k < external_.size(); k += stride) {
+    acc.add_node(external_[k].node, external_[k].stiffness);
+  }
+  for (std::size_t k = first; k < distance_.size(); k += stride) {
+    const DistanceRow& r = distance_[k];
     // alpha n n^T + curvature (I - n n^T) on p_j - p_i: rank-one rows along n and, when the edge
     // is stretched, along two directions normal to it.
     const std::array<mesh::Index, 2> nodes{r.i, r.j};
@@ -426,12 +389,14 @@ Eigen::SparseMatrix<double> LinearisedSystem::galerkin(const CoarseSpace& coarse
       acc.add(nodes, std::array<Eigen::Vector3d, 2>{-sc * t2, sc * t2});
     }
   }
-  for (const Row<3>& r : area_) acc.add(r.nodes, r.g);
-  for (const VolumeRow& r : volume_) {
+  for (std::size_t k = first; k < area_.size(); k += stride) acc.add(area_[k].nodes, area_[k].g);
+  for (std::size_t k = first; k < volume_.size(); k += stride) {
+    const VolumeRow& r = volume_[k];
     acc.add(r.nodes,
             std::array<Eigen::Vector3d, 4>{-(r.g[0] + r.g[1] + r.g[2]), r.g[0], r.g[1], r.g[2]});
   }
-  for (const BindingRow& r : bindings_) {
+  for (std::size_t k = first; k < bindings_.size(); k += stride) {
+    const BindingRow& r = bindings_[k];
     const double ss = std::sqrt(r.s);
     for (int axis = 0; axis < 3; ++axis) {
       std::array<Eigen::Vector3d, 5> g;
@@ -439,8 +404,7 @@ Eigen::SparseMatrix<double> LinearisedSystem::galerkin(const CoarseSpace& coarse
       acc.add(r.nodes, g);
     }
   }
-  const auto agg = coarse.aggregate_of();
-  for (std::size_t e = 0; e < corotational_.size(); ++e) {
+  for (std::size_t e = first; e < corotational_.size(); e += stride) {
     const CorotationalRow r = corotational_.row(e);
     // Inside one aggregate with every node free: all six rows are skipped by add(); skip the
     // element before building them (most elements; this was 6 % of an FEM kidney step).
@@ -451,7 +415,6 @@ Eigen::SparseMatrix<double> LinearisedSystem::galerkin(const CoarseSpace& coarse
           acc.add(nodes, g);
         });
   }
-  return out.matrix(coarse.per_aggregate());
 }
 
 Eigen::SparseMatrix<double> LinearisedSystem::assembled() const {

@@ -37,6 +37,7 @@
 namespace hvss::tissue {
 
 class CoarseSpace;
+class CoarseBlocks;
 
 class LinearisedSystem {
  public:
@@ -73,6 +74,11 @@ class LinearisedSystem {
   // skipped, as are fixed nodes.
   // Sparse: an aggregate couples with the aggregates its rows reach.
   Eigen::SparseMatrix<double> galerkin(const CoarseSpace& coarse) const;
+  // One part of it into `out`, for a coarse space given by its nodes' aggregates (-1: none) and
+  // rotation arms: the mass of nodes part, part + parts, ..., and the rows of each family at those
+  // indices (CoarseSpace::refresh_part spreads a refresh over several solves this way).
+  void add_galerkin(std::span<const int> aggregate_of, std::span<const Eigen::Vector3d> arm,
+                    int part, int parts, CoarseBlocks& out) const;
 
   // Gershgorin row sums of W A W with W = diag(w): row_i = sum_j |A_ij| w_i w_j (block 2-norms
   // bounded by their rank-one structure), for the explicit stability bound.

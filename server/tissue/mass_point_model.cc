@@ -209,7 +209,7 @@ void MassPointModel::step(double dt) {
           m.implicit.step(cs, s, m.loads, dt, active, m.region.generation(), deadline);
       iterations += r.iterations;
       m.stats = {iterations, r.relative_residual, r.converged, false};
-      m.stats.budget_hit = r.out_of_time;
+      m.stats.budget_hit = r.out_of_time || m.implicit.deferred_work();
       net_force = m.implicit.net_force();
     }
     m.stats.awake_nodes = m.region.awake_count();

@@ -41,6 +41,9 @@ struct ImplicitSolverOptions {
   // P^T A P is rebuilt and refactored every this many solves (a lagged SPD preconditioner keeps
   // CG exact; it only costs iterations).
   int coarse_refresh_steps = 25;
+  // A refresh (LinearisedSystem::galerkin and the factor) is spread over this many solves, so no
+  // one step pays all of it; 1: all in one solve.
+  int coarse_refresh_parts = 5;
   int factor_refresh_steps = 25;
 
   // A deadline per tissue step (MassPointModel::step, its region-sleeping retries included) [s]
@@ -84,7 +87,7 @@ struct StepStats {
   int sleep_retries = 0;  // times the step was redone with a wider awake region (active_region.h)
   // CG stopped on ImplicitSolverOptions::step_budget before it converged (cg_relative_residual
   // is then what it left, |b - A dv| / |b|, carried into the next step), or a sleeping retry was
-  // skipped on it.
+  // skipped on it, or part of a coarse refresh was put off (implicit_euler_integrator.cc).
   bool budget_hit = false;
 };
 

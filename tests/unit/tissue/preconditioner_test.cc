@@ -9,6 +9,7 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <span>
 #include <vector>
 
 #include "server/tissue/coarse_space.h"
@@ -37,6 +38,16 @@ void perturb(BuiltModel& m, std::mt19937& rng) {
   for (std::size_t i = 0; i < m.state.position.size(); ++i) {
     if (!m.state.fixed[i]) m.state.position[i] += testing::random_vector(rng, 4e-4);
   }
+}
+
+// max_i |a_i - b_i| over max_i |a_i|.
+double relative_difference(std::span<const Eigen::Vector3d> a, std::span<const Eigen::Vector3d> b) {
+  double diff = 0, norm = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    diff = std::max(diff, (a[i] - b[i]).norm());
+    norm = std::max(norm, a[i].norm());
+  }
+  return diff / norm;
 }
 
 LinearisedSystem euler_system(const BuiltModel& m) {
@@ -180,28 +191,57 @@ Solve solve(const BuiltModel& m, const LinearisedSystem& a, const CoarseSpace* c
   return out;
 }
 
+// The bar deformed by perturb() with `seed`, and its Euler system.
+struct PerturbedBar {
+  BuiltModel m;
+  LinearisedSystem a;
+};
+PerturbedBar perturbed_bar(unsigned seed) {
+  PerturbedBar out{clamped_bar(), {}};
+  std::mt19937 rng(seed);
+  perturb(out.m, rng);
+  out.a = euler_system(out.m);
+  return out;
+}
+
 TEST(CoarseSpace, TwoLevelSolvesTheSameSystemInFewerIterations) {
-  BuiltModel m = clamped_bar();
-  std::mt19937 rng(7);
-  perturb(m, rng);
-  const LinearisedSystem a = euler_system(m);
+  const auto [m, a] = perturbed_bar(7);
   CoarseSpace coarse(m.constraints, m.state.position, m.state.fixed, 40, true);
   ASSERT_TRUE(coarse.refresh(a, m.state.position));
   const Solve jacobi = solve(m, a, nullptr);
   const Solve two_level = solve(m, a, &coarse);
   ASSERT_TRUE(jacobi.cg.converged);
   ASSERT_TRUE(two_level.cg.converged);
-  double diff = 0, norm = 0;
-  for (std::size_t i = 0; i < m.state.position.size(); ++i) {
-    diff = std::max(diff, (jacobi.x[i] - two_level.x[i]).norm());
-    norm = std::max(norm, jacobi.x[i].norm());
-  }
-  EXPECT_LT(diff, 1e-7 * norm);
+  EXPECT_LT(relative_difference(jacobi.x, two_level.x), 1e-7);
   // The coarse level takes the smooth, organ-wide error block-Jacobi carries one node layer per
   // product: on this 17-node-long bar it must save at least a quarter of the products (measured:
   // 137 -> 84 from zero to 1e-10).
   EXPECT_LT(4 * two_level.cg.iterations, 3 * jacobi.cg.iterations)
       << jacobi.cg.iterations << " vs " << two_level.cg.iterations;
+}
+
+// A refresh spread over five parts (the integrator's default) sums to the whole one: on the same
+// system both corrections agree to rounding.
+TEST(CoarseSpace, ARefreshInPartsEqualsTheWholeRefresh) {
+  const auto [m, a] = perturbed_bar(5);
+  std::mt19937 rng(6);
+  CoarseSpace whole(m.constraints, m.state.position, m.state.fixed, 40, true);
+  CoarseSpace parts(m.constraints, m.state.position, m.state.fixed, 40, true);
+  ASSERT_TRUE(whole.refresh(a, m.state.position));
+  parts.begin_refresh(m.state.position);
+  EXPECT_TRUE(parts.refreshing());
+  EXPECT_FALSE(parts.ready()) << "nothing in use until the refresh is finished";
+  for (int part = 0; part < 5; ++part) parts.refresh_part(a, part, 5);
+  ASSERT_TRUE(parts.finish_refresh());
+  EXPECT_FALSE(parts.refreshing());
+  const std::size_t n = m.state.position.size();
+  std::vector<Eigen::Vector3d> r(n), z1(n, Eigen::Vector3d::Zero()), z2(n, Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < n; ++i) {
+    r[i] = m.state.fixed[i] ? Eigen::Vector3d::Zero() : testing::random_vector(rng, 1.0);
+  }
+  whole.add_correction(r, z1);
+  parts.add_correction(r, z2);
+  EXPECT_LT(relative_difference(z1, z2), 1e-10);
 }
 
 // A lagged coarse matrix (refreshed at another state) still gives the exact solution: any SPD
@@ -217,12 +257,7 @@ TEST(CoarseSpace, LaggedCoarseMatrixStillSolvesExactly) {
   const Solve jacobi = solve(m, a, nullptr);
   const Solve lagged = solve(m, a, &coarse);
   ASSERT_TRUE(lagged.cg.converged);
-  double diff = 0, norm = 0;
-  for (std::size_t i = 0; i < m.state.position.size(); ++i) {
-    diff = std::max(diff, (jacobi.x[i] - lagged.x[i]).norm());
-    norm = std::max(norm, jacobi.x[i].norm());
-  }
-  EXPECT_LT(diff, 1e-7 * norm);
+  EXPECT_LT(relative_difference(jacobi.x, lagged.x), 1e-7);
 }
 
 // Whole model: the two-level default and block-Jacobi follow the same trajectory within the CG
