@@ -62,6 +62,7 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
     prev2_dv_[i].setZero();
   }
 
+  const double setup_start = deadline.clock != nullptr ? (*deadline.clock)() : 0;
   // One pass: forces, K v, and A = M + h D + h^2 K (Baraff & Witkin Eq. 6, df/dx = -K).
   system_.linearise(cs, s.position, s.velocity, s.mass, active, {1, dt, dt * dt}, force_, kv_,
                     loads.stiffness);
@@ -114,9 +115,15 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
                         solves_since_refresh_ >= 4 * options_.coarse_refresh_steps ||
                         (*deadline.clock)() + part_cost_ <= deadline.at;
       if (fits) {
+        // The parts, then the factor in a solve of its own (it costs about what a part does:
+        // 0.3 ms on the kidney, 1 ms on the 2x kidney); a whole refresh does both at once.
         const double start = deadline.clock != nullptr ? (*deadline.clock)() : 0;
-        coarse_->refresh_part(system_, refresh_part_, refresh_parts_);
-        if (++refresh_part_ == refresh_parts_) coarse_->finish_refresh();
+        if (refresh_part_ < refresh_parts_) {
+          coarse_->refresh_part(system_, refresh_part_++, refresh_parts_);
+          if (refresh_parts_ == 1) coarse_->finish_refresh();
+        } else {
+          coarse_->finish_refresh();
+        }
         if (deadline.clock != nullptr) part_cost_ = (*deadline.clock)() - start;
       } else {
         deferred_ = true;
@@ -124,6 +131,7 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
     }
     ++solves_since_refresh_;
   }
+  if (deadline.clock != nullptr) setup_cost_ = (*deadline.clock)() - setup_start;
   const bool use_factor =
       options_.preconditioner == ImplicitSolverOptions::Preconditioner::sparse_factor;
   if (use_factor) {

@@ -70,6 +70,9 @@ class ImplicitEulerIntegrator {
   }
   // Whether the last step put off part of a coarse refresh because its deadline was near.
   bool deferred_work() const { return deferred_; }
+  // Under a deadline: what the last step took before its solve (linearisation, coarse refresh
+  // part), on the deadline's clock; what a retry of it needs at least.
+  double setup_cost() const { return setup_cost_; }
   // The coarse level of the two-level preconditioner, if one was built (for tests and benches).
   const CoarseSpace* coarse_space() const { return coarse_ ? &*coarse_ : nullptr; }
 
@@ -91,6 +94,7 @@ class ImplicitEulerIntegrator {
   int refresh_part_ = 0, refresh_parts_ = 1;  // of the coarse refresh under way
   double part_cost_ = 0;  // of the last part of a coarse refresh, on the deadline's clock
   bool deferred_ = false;
+  double setup_cost_ = 0;
 };
 
 }  // namespace hvss::tissue

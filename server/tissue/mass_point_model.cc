@@ -217,9 +217,12 @@ void MassPointModel::step(double dt) {
     if (!may_retry) break;
     const std::span<const int> woken = m.region.front(cs, s, m.loads, thresholds);
     if (woken.empty()) break;
-    // Out of time: keep this attempt; the front is still there at the next step's first solve,
-    // whose retries take it up.
-    if (deadline.clock != nullptr && (*deadline.clock)() >= deadline.at) {
+    // Out of time (a retry would not even get through its linearisation): keep this attempt and
+    // wake the front for the next step (its nodes and their all-asleep constraints have not
+    // moved, so waking them after the step is exact), which would otherwise wait for a step
+    // with time for a retry, and might never get one.
+    if (deadline.clock != nullptr && (*deadline.clock)() + m.implicit.setup_cost() >= deadline.at) {
+      m.region.wake_around(woken, 1, cs, s.position, s.velocity);
       m.stats.budget_hit = true;
       break;
     }

@@ -41,8 +41,8 @@ struct ImplicitSolverOptions {
   // P^T A P is rebuilt and refactored every this many solves (a lagged SPD preconditioner keeps
   // CG exact; it only costs iterations).
   int coarse_refresh_steps = 25;
-  // A refresh (LinearisedSystem::galerkin and the factor) is spread over this many solves, so no
-  // one step pays all of it; 1: all in one solve.
+  // A refresh (LinearisedSystem::galerkin) is spread over this many solves and its factor made
+  // in the next one, so no one step pays all of it; 1: all in one solve.
   int coarse_refresh_parts = 5;
   int factor_refresh_steps = 25;
 

@@ -185,10 +185,11 @@ TEST(StepBudget, ASustainedBudgetStaysFiniteAndReachesTheLoadedShape) {
   }
 }
 
-TEST(StepBudget, AnExpiredDeadlineStartsNoSleepingRetry) {
+TEST(StepBudget, AnExpiredDeadlineStartsNoSleepingRetryButWakesTheFront) {
   // Both blocks fall asleep at rest, then a load wakes their free end: the run without a budget
   // redoes that step with a wider awake region; the one whose deadline has passed after one
-  // product keeps its first attempt and reports it, and its next steps take up the front.
+  // product keeps its first attempt, reports it and wakes the front for the next step, so the
+  // awake region grows even though no step has time for a retry.
   ImplicitSolverOptions sleeping;  // the defaults: region sleeping on
   auto clock = std::make_unique<VirtualClock>();
   ImplicitSolverOptions o = sleeping;
@@ -203,20 +204,27 @@ TEST(StepBudget, AnExpiredDeadlineStartsNoSleepingRetry) {
   ASSERT_TRUE(cut.asleep());
   load_end(full, kLoad);
   load_end(cut, kLoad);
+  const int touched = cut.awake_node_count();
   full.step(kDt);
   cut.step(kDt);
   ASSERT_GT(full.last_step_stats().sleep_retries, 0);
   EXPECT_EQ(cut.last_step_stats().sleep_retries, 0);
   EXPECT_TRUE(cut.last_step_stats().budget_hit);
-  const int awake_first = cut.awake_node_count();
-  clock->running = false;  // from here on the deadline never passes
-  for (int k = 0; k < 50; ++k) {
+  EXPECT_GT(cut.awake_node_count(), touched) << "the front is awake for the next step";
+  for (int k = 0; k < 10; ++k) {
+    cut.step(kDt);
+    full.step(kDt);
+    ASSERT_EQ(cut.last_step_stats().sleep_retries, 0) << k;
+    ASSERT_TRUE(cut.finite()) << k;
+  }
+  EXPECT_EQ(cut.awake_node_count(), full.awake_node_count()) << "the front reached as far";
+  clock->running = false;  // from here on the deadline never passes: 1 s to settle
+  for (int k = 0; k < 250; ++k) {
     cut.step(kDt);
     full.step(kDt);
     ASSERT_TRUE(cut.finite()) << k;
   }
-  EXPECT_GT(cut.awake_node_count(), awake_first);
-  EXPECT_NEAR(end_deflection(cut), end_deflection(full), 0.05 * std::abs(end_deflection(full)));
+  EXPECT_NEAR(end_deflection(cut), end_deflection(full), 0.01 * std::abs(end_deflection(full)));
 }
 
 }  // namespace
