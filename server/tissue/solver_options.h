@@ -58,7 +58,10 @@ struct ImplicitSolverOptions {
   // (active_region.h) is not started once the deadline has passed: the step keeps its attempt and
   // the next step's solve takes up the front.
   double step_budget = 0;
-  int cg_budget_min_iterations = 1;
+  // Products every solve makes whatever the deadline: under a budget binding in every step, the
+  // mass-point kidney held at 5 products per step and diverged at 4 (docs/PERFORMANCE.md, "Step
+  // deadline"), so an overloaded server (a slow build, a busy host) degrades instead of failing.
+  int cg_budget_min_iterations = 5;
   // The deadline's clock [s]; empty: the calling thread's CPU time (stats::thread_cpu_seconds),
   // what the server's stage times use, so time the thread spent preempted is not taken from the
   // solve. Tests inject a virtual clock (e.g. one that advances per call: an iteration budget).

@@ -80,6 +80,7 @@ FullAndCut loaded_pair(double budget, TissueModelKind tier) {
   auto clock = std::make_unique<VirtualClock>();
   ImplicitSolverOptions o = awake();
   o.step_budget = budget;
+  o.cg_budget_min_iterations = 1;  // the deadline at its finest: one product
   o.clock = clock->reader();
   FullAndCut p{std::move(clock), clamped_block(awake(), tier), clamped_block(o, tier)};
   load_end(p.full, kLoad);
@@ -135,6 +136,19 @@ TEST(StepBudget, AHitIsReportedAndLeavesAFiniteBoundedState) {
   EXPECT_GT(moved, 0);
   EXPECT_LT(moved, 2 * full_moved);
   EXPECT_LT(end_deflection(cut), 0);
+}
+
+TEST(StepBudget, ACutSolveStillMakesTheMinimumProducts) {
+  // A deadline that has passed before the solve starts: the default floor of products holds.
+  auto clock = std::make_unique<VirtualClock>();
+  ImplicitSolverOptions o = awake();
+  o.step_budget = 1e-9;
+  o.clock = clock->reader();
+  MassPointModel m = clamped_block(o);
+  load_end(m, kLoad);
+  m.step(kDt);
+  EXPECT_TRUE(m.last_step_stats().budget_hit);
+  EXPECT_EQ(m.last_step_stats().cg_iterations, ImplicitSolverOptions{}.cg_budget_min_iterations);
 }
 
 TEST(StepBudget, TheNextStepConvergesFromWhereItStopped) {
@@ -194,6 +208,7 @@ TEST(StepBudget, AnExpiredDeadlineStartsNoSleepingRetryButWakesTheFront) {
   auto clock = std::make_unique<VirtualClock>();
   ImplicitSolverOptions o = sleeping;
   o.step_budget = 1;
+  o.cg_budget_min_iterations = 1;
   o.clock = clock->reader();
   MassPointModel full = clamped_block(sleeping), cut = clamped_block(o);
   for (int k = 0; k < 30; ++k) {
