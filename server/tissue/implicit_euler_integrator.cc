@@ -98,8 +98,8 @@ CgResult ImplicitEulerIntegrator::step(const ConstraintSet& cs, NodeState& s, co
       const int now = static_cast<int>(free);
       if (5 * std::abs(now - awake_at_refresh_) > std::max(awake_at_refresh_, 1)) restart = true;
     }
-    // A refresh is spread over coarse_refresh_parts solves (the first is made at once): one
-    // whole refresh was the p99 step (1.3 ms on the kidney, 3-4 ms on the 2x kidney).
+    // A refresh is spread over coarse_refresh_parts solves (the first is made at once): a whole
+    // one costs 1.3 ms on the kidney and 3-4 ms on the 2x kidney, too much for one step's p99.
     if (restart ||
         (solves_since_refresh_ >= options_.coarse_refresh_steps && !coarse_->refreshing())) {
       coarse_->begin_refresh(s.position);

@@ -180,9 +180,9 @@ void MassPointModel::step(double dt) {
   // quiet is redone with the front woken, widened by 1, 2, 3, 4, 5 rings (15 layers in all;
   // doubling rings reached as far but woke up to 8 layers more than a front needed), then with
   // every node awake; already after the second retry when more than half of the free nodes are
-  // awake by then (a contact starting on the kidney: 3-5 retries of most of the organ were its
-  // p99 steps; solving it whole from there cut its p99 step by a third at the same force error,
-  // docs/PERFORMANCE.md; a local touch on a small bar settles within the first two).
+  // awake by then (a contact starting on the kidney would take 3-5 retries of most of the organ,
+  // its p99 steps; solving it whole from there takes a third off its p99 step at the same force
+  // error, docs/PERFORMANCE.md; a local touch on a small bar settles within the first two).
   constexpr int kMaxRetries = 5;
   constexpr int kRetriesBeforeWhole = 2;
   const bool may_retry = m.options.sleeping && m.region.awake_count() < m.region.free_count();
