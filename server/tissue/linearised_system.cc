@@ -294,8 +294,9 @@ void corotational_rank_one_rows(const Row& r, Visit&& visit) {
 // image has, per aggregate k, u_k = sum_{a in k} [g_a; arm_a x g_a] (translation; rotation).
 class GalerkinAccumulator {
  public:
-  GalerkinAccumulator(const CoarseSpace& c, Eigen::MatrixXd& out)
-      : agg_(c.aggregate_of()), arm_(c.arms()), per_(c.per_aggregate()), out_(out) {}
+  GalerkinAccumulator(std::span<const int> aggregate_of, std::span<const Eigen::Vector3d> arm,
+                      CoarseBlocks& out)
+      : agg_(aggregate_of), arm_(arm), out_(out) {}
 
   template <std::size_t N>
   void add(const std::array<mesh::Index, N>& nodes, const std::array<Eigen::Vector3d, N>& g) {
@@ -320,12 +321,12 @@ class GalerkinAccumulator {
     // Fixed-size blocks: a dynamic-size outer product here allocated a temporary per pair (the
     // FEM tier adds six rows per element, which made the refresh steps its p99).
     for (std::size_t s = 0; s < count; ++s) {
-      for (std::size_t t = 0; t < count; ++t) {
-        if (per_ == 6) {
-          out_.block<6, 6>(6 * key[s], 6 * key[t]).noalias() += u[s] * u[t].transpose();
+      out_.at(key[s], key[s]).noalias() += u[s] * u[s].transpose();
+      for (std::size_t t = s + 1; t < count; ++t) {
+        if (key[s] < key[t]) {
+          out_.at(key[s], key[t]).noalias() += u[s] * u[t].transpose();
         } else {
-          out_.block<3, 3>(3 * key[s], 3 * key[t]).noalias() +=
-              u[s].template head<3>() * u[t].template head<3>().transpose();
+          out_.at(key[t], key[s]).noalias() += u[t] * u[s].transpose();
         }
       }
     }
@@ -339,8 +340,7 @@ class GalerkinAccumulator {
     // P_i maps (t, w) to t + w x arm = t - [arm]x w.
     const Eigen::Vector3d& r = arm_[i];
     p.rightCols<3>() << 0, r.z(), -r.y(), -r.z(), 0, r.x(), r.y(), -r.x(), 0;
-    const Eigen::MatrixXd pp = p.leftCols(per_);
-    out_.block(per_ * k, per_ * k, per_, per_) += pp.transpose() * b * pp;
+    out_.at(k, k).noalias() += p.transpose() * b * p;
   }
 
  private:
@@ -353,21 +353,30 @@ class GalerkinAccumulator {
   }
   std::span<const int> agg_;
   std::span<const Eigen::Vector3d> arm_;
-  int per_;
-  Eigen::MatrixXd& out_;
+  CoarseBlocks& out_;
 };
 
 }  // namespace
 
-Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(coarse.dofs(), coarse.dofs());
-  GalerkinAccumulator acc(coarse, out);
-  for (std::size_t i = 0; i < mass_.size(); ++i) {
+Eigen::SparseMatrix<double> LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
+  CoarseBlocks out(coarse.aggregate_count());
+  add_galerkin(coarse.aggregate_of(), coarse.arms(), 0, 1, out);
+  return out.matrix(coarse.per_aggregate());
+}
+
+void LinearisedSystem::add_galerkin(std::span<const int> agg, std::span<const Eigen::Vector3d> arm,
+                                    int part, int parts, CoarseBlocks& out) const {
+  GalerkinAccumulator acc(agg, arm, out);
+  const auto first = static_cast<std::size_t>(part), stride = static_cast<std::size_t>(parts);
+  for (std::size_t i = first; i < mass_.size(); i += stride) {
     if (!fixed_[i])
       acc.add_node(static_cast<mesh::Index>(i), mass_[i] * Eigen::Matrix3d::Identity());
   }
-  for (const ExternalStiffness& e : external_) acc.add_node(e.node, e.stiffness);
-  for (const DistanceRow& r : distance_) {
+  for (std::size_t k = first; k < external_.size(); k += stride) {
+    acc.add_node(external_[k].node, external_[k].stiffness);
+  }
+  for (std::size_t k = first; k < distance_.size(); k += stride) {
+    const DistanceRow& r = distance_[k];
     // alpha n n^T + curvature (I - n n^T) on p_j - p_i: rank-one rows along n and, when the edge
     // is stretched, along two directions normal to it.
     const std::array<mesh::Index, 2> nodes{r.i, r.j};
@@ -380,12 +389,14 @@ Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
       acc.add(nodes, std::array<Eigen::Vector3d, 2>{-sc * t2, sc * t2});
     }
   }
-  for (const Row<3>& r : area_) acc.add(r.nodes, r.g);
-  for (const VolumeRow& r : volume_) {
+  for (std::size_t k = first; k < area_.size(); k += stride) acc.add(area_[k].nodes, area_[k].g);
+  for (std::size_t k = first; k < volume_.size(); k += stride) {
+    const VolumeRow& r = volume_[k];
     acc.add(r.nodes,
             std::array<Eigen::Vector3d, 4>{-(r.g[0] + r.g[1] + r.g[2]), r.g[0], r.g[1], r.g[2]});
   }
-  for (const BindingRow& r : bindings_) {
+  for (std::size_t k = first; k < bindings_.size(); k += stride) {
+    const BindingRow& r = bindings_[k];
     const double ss = std::sqrt(r.s);
     for (int axis = 0; axis < 3; ++axis) {
       std::array<Eigen::Vector3d, 5> g;
@@ -393,8 +404,7 @@ Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
       acc.add(r.nodes, g);
     }
   }
-  const auto agg = coarse.aggregate_of();
-  for (std::size_t e = 0; e < corotational_.size(); ++e) {
+  for (std::size_t e = first; e < corotational_.size(); e += stride) {
     const CorotationalRow r = corotational_.row(e);
     // Inside one aggregate with every node free: all six rows are skipped by add(); skip the
     // element before building them (most elements; building them costs 6 % of an FEM kidney
@@ -406,7 +416,6 @@ Eigen::MatrixXd LinearisedSystem::galerkin(const CoarseSpace& coarse) const {
           acc.add(nodes, g);
         });
   }
-  return out;
 }
 
 Eigen::SparseMatrix<double> LinearisedSystem::assembled() const {

@@ -2,6 +2,8 @@
 // Options and per-step statistics of the implicit integrator's conjugate-gradient solve, and of
 // sleeping (both integrators).
 
+#include <functional>
+
 namespace hvss::tissue {
 
 struct ImplicitSolverOptions {
@@ -33,12 +35,36 @@ struct ImplicitSolverOptions {
   // than two_level on the kidney).
   enum class Preconditioner { block_jacobi, two_level, sparse_factor };
   Preconditioner preconditioner = Preconditioner::two_level;
-  int coarse_nodes_per_aggregate = 100;
-  bool coarse_rotations = true;  // 6 dofs per aggregate (3 without)
+  int coarse_nodes_per_aggregate = 50;  // connected aggregates of the mesh graph (coarse_space.h)
+  bool coarse_rotations = true;         // 6 dofs per aggregate (3 without)
   // P^T A P is rebuilt and refactored every this many solves (a lagged SPD preconditioner keeps
   // CG exact; it only costs iterations).
   int coarse_refresh_steps = 25;
+  // A refresh (LinearisedSystem::galerkin) is spread over this many solves and its factor made
+  // in the next one, so no one step pays all of it; 1: all in one solve.
+  int coarse_refresh_parts = 5;
   int factor_refresh_steps = 25;
+
+  // A deadline per tissue step (MassPointModel::step, its region-sleeping retries included) [s]
+  // on `clock`, so that a burst of CG work (a contact appearing, a fast tool) never pushes the
+  // server step past its period: once step_budget has passed since the step began, CG stops after
+  // the product it is in (each solve makes at least cg_budget_min_iterations) and keeps its
+  // iterate. PCG's iterate never has a larger energy-norm error than its start, so the state
+  // stays as bounded as the warm start. The step reports the hit (StepStats::budget_hit and the
+  // residual left) and carries the unsolved part into the next step (implicit_euler_integrator.h).
+  // 0: no deadline (a step always runs to cg_tolerance or cg_max_iterations). Scenes set it from
+  // the server period (scene.proto, solver.step_budget_fraction). A region-sleeping retry
+  // (active_region.h) is not started once the deadline has passed: the step keeps its attempt and
+  // the next step's solve takes up the front.
+  double step_budget = 0;
+  // Products every solve makes whatever the deadline: under a budget binding in every step, the
+  // mass-point kidney held at 5 products per step and diverged at 4 (docs/PERFORMANCE.md, "Step
+  // deadline"), so an overloaded server (a slow build, a busy host) degrades instead of failing.
+  int cg_budget_min_iterations = 5;
+  // The deadline's clock [s]; empty: the calling thread's CPU time (stats::thread_cpu_seconds),
+  // what the server's stage times use, so time the thread spent preempted is not taken from the
+  // solve. Tests inject a virtual clock (e.g. one that advances per call: an iteration budget).
+  std::function<double()> clock = {};
 
   // Region sleeping (active_region.h), per node: a free node that has had |v| <= sleep_velocity
   // and |net force| <= sleep_force for sleep_steps consecutive steps is put at rest and held
@@ -61,6 +87,18 @@ struct StepStats {
   bool asleep = false;    // the step was skipped: the model sleeps
   int awake_nodes = 0;    // free nodes the step integrated (region sleeping)
   int sleep_retries = 0;  // times the step was redone with a wider awake region (active_region.h)
+  // CG stopped on ImplicitSolverOptions::step_budget before it converged (cg_relative_residual
+  // is then what it left, |b - A dv| / |b|, carried into the next step), or a sleeping retry was
+  // skipped on it, or part of a coarse refresh was put off (implicit_euler_integrator.cc).
+  bool budget_hit = false;
+};
+
+// Running totals of a model's steps (MassPointModel::solver_totals), for summaries.
+struct SolverTotals {
+  long steps = 0;                  // step() calls that integrated (not asleep)
+  long cg_iterations = 0;          // products over all solves, retries included
+  long budget_hits = 0;            // steps that hit step_budget
+  double worst_residual_left = 0;  // largest cg_relative_residual of a budget-hit step
 };
 
 }  // namespace hvss::tissue

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <span>
 #include <vector>
 
 #include "server/tissue/coarse_space.h"
@@ -39,6 +40,16 @@ void perturb(BuiltModel& m, std::mt19937& rng) {
   }
 }
 
+// max_i |a_i - b_i| over max_i |a_i|.
+double relative_difference(std::span<const Eigen::Vector3d> a, std::span<const Eigen::Vector3d> b) {
+  double diff = 0, norm = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    diff = std::max(diff, (a[i] - b[i]).norm());
+    norm = std::max(norm, a[i].norm());
+  }
+  return diff / norm;
+}
+
 LinearisedSystem euler_system(const BuiltModel& m) {
   LinearisedSystem a;
   std::vector<Eigen::Vector3d> f(m.state.position.size(), Eigen::Vector3d::Zero());
@@ -49,7 +60,7 @@ LinearisedSystem euler_system(const BuiltModel& m) {
 
 TEST(CoarseSpace, AggregatesCoverEveryFreeNodeAndNoFixedOne) {
   const BuiltModel m = clamped_bar();
-  const CoarseSpace c(m.state.position, m.state.fixed, 40, true);
+  const CoarseSpace c(m.constraints, m.state.position, m.state.fixed, 40, true);
   EXPECT_GE(c.aggregate_count(), 3);
   std::vector<int> size(c.aggregate_count(), 0);
   for (std::size_t i = 0; i < m.state.position.size(); ++i) {
@@ -67,15 +78,61 @@ TEST(CoarseSpace, AggregatesCoverEveryFreeNodeAndNoFixedOne) {
   EXPECT_EQ(c.dofs(), 6 * c.aggregate_count());
 }
 
+// Two bars 1 mm apart, each clamped at x = 0 and not bound to each other (a jaw and a hand):
+// aggregates grow on the mesh graph, so none holds nodes of both bars however close they lie, and
+// each is connected through its own constraints.
+TEST(CoarseSpace, AggregatesAreConnectedAndDoNotJoinPartsThatOnlyLieClose) {
+  BodySpec upper =
+      testing::box_body("upper", 16, 2, 2, {0.08, 0.01, 0.01}, testing::soft_material(0.01));
+  BodySpec lower = testing::box_body("lower", 16, 2, 2, {0.08, 0.01, 0.01},
+                                     testing::soft_material(0.01), {0, 0, -0.011});
+  upper.fixed_nodes = testing::nodes_with_x_below(upper.mesh, 1e-9);
+  lower.fixed_nodes = testing::nodes_with_x_below(lower.mesh, 1e-9);
+  const std::vector<BodySpec> bodies{upper, lower};
+  const BuiltModel m = build_model(bodies, {});
+  const CoarseSpace c(m.constraints, m.state.position, m.state.fixed, 20, true);
+  const std::size_t n = m.state.position.size();
+  const auto first_lower = static_cast<std::size_t>(upper.mesh.points.size());
+  ASSERT_GE(c.aggregate_count(), 4);
+  std::vector<std::set<int>> neighbours(n);
+  for (const DistanceConstraint& e : m.constraints.distance) {
+    neighbours[e.nodes[0]].insert(static_cast<int>(e.nodes[1]));
+    neighbours[e.nodes[1]].insert(static_cast<int>(e.nodes[0]));
+  }
+  for (int g = 0; g < c.aggregate_count(); ++g) {
+    std::vector<int> members;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (c.aggregate_of()[i] == g) members.push_back(static_cast<int>(i));
+    }
+    ASSERT_GE(members.size(), 4u) << g;
+    const bool in_lower = static_cast<std::size_t>(members.front()) >= first_lower;
+    for (int i : members) {
+      EXPECT_EQ(static_cast<std::size_t>(i) >= first_lower, in_lower) << "aggregate " << g;
+    }
+    // Connected: a search from one member inside the aggregate reaches all of them.
+    std::set<int> reached{members.front()};
+    std::vector<int> stack{members.front()};
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      for (int j : neighbours[static_cast<std::size_t>(i)]) {
+        if (c.aggregate_of()[static_cast<std::size_t>(j)] == g && reached.insert(j).second)
+          stack.push_back(j);
+      }
+    }
+    EXPECT_EQ(reached.size(), members.size()) << "aggregate " << g;
+  }
+}
+
 // The coarse matrix is P^T A P: checked column by column against products A (P e_k), for a
 // state at rest (no stretched edge, where the dropped curvature terms vanish).
 TEST(CoarseSpace, GalerkinMatrixEqualsPTransposeAP) {
   for (bool rotations : {false, true}) {
     const BuiltModel m = clamped_bar();
     const LinearisedSystem a = euler_system(m);
-    CoarseSpace c(m.state.position, m.state.fixed, 40, rotations);
+    CoarseSpace c(m.constraints, m.state.position, m.state.fixed, 40, rotations);
     ASSERT_TRUE(c.refresh(a, m.state.position));
-    const Eigen::MatrixXd ac = a.galerkin(c);
+    const Eigen::MatrixXd ac(a.galerkin(c));
     const std::size_t n = m.state.position.size();
     const int per = c.per_aggregate();
     // Column k of P: the rigid motion k of one aggregate (translation t or rotation w x arm).
@@ -134,23 +191,28 @@ Solve solve(const BuiltModel& m, const LinearisedSystem& a, const CoarseSpace* c
   return out;
 }
 
+// The bar deformed by perturb() with `seed`, and its Euler system.
+struct PerturbedBar {
+  BuiltModel m;
+  LinearisedSystem a;
+};
+PerturbedBar perturbed_bar(unsigned seed) {
+  PerturbedBar out{clamped_bar(), {}};
+  std::mt19937 rng(seed);
+  perturb(out.m, rng);
+  out.a = euler_system(out.m);
+  return out;
+}
+
 TEST(CoarseSpace, TwoLevelSolvesTheSameSystemInFewerIterations) {
-  BuiltModel m = clamped_bar();
-  std::mt19937 rng(7);
-  perturb(m, rng);
-  const LinearisedSystem a = euler_system(m);
-  CoarseSpace coarse(m.state.position, m.state.fixed, 40, true);
+  const auto [m, a] = perturbed_bar(7);
+  CoarseSpace coarse(m.constraints, m.state.position, m.state.fixed, 40, true);
   ASSERT_TRUE(coarse.refresh(a, m.state.position));
   const Solve jacobi = solve(m, a, nullptr);
   const Solve two_level = solve(m, a, &coarse);
   ASSERT_TRUE(jacobi.cg.converged);
   ASSERT_TRUE(two_level.cg.converged);
-  double diff = 0, norm = 0;
-  for (std::size_t i = 0; i < m.state.position.size(); ++i) {
-    diff = std::max(diff, (jacobi.x[i] - two_level.x[i]).norm());
-    norm = std::max(norm, jacobi.x[i].norm());
-  }
-  EXPECT_LT(diff, 1e-7 * norm);
+  EXPECT_LT(relative_difference(jacobi.x, two_level.x), 1e-7);
   // The coarse level takes the smooth, organ-wide error block-Jacobi carries one node layer per
   // product: on this 17-node-long bar it must save at least a quarter of the products (measured:
   // 137 -> 84 from zero to 1e-10).
@@ -158,12 +220,36 @@ TEST(CoarseSpace, TwoLevelSolvesTheSameSystemInFewerIterations) {
       << jacobi.cg.iterations << " vs " << two_level.cg.iterations;
 }
 
+// A refresh spread over five parts (the integrator's default) sums to the whole one: on the same
+// system both corrections agree to rounding.
+TEST(CoarseSpace, ARefreshInPartsEqualsTheWholeRefresh) {
+  const auto [m, a] = perturbed_bar(5);
+  std::mt19937 rng(6);
+  CoarseSpace whole(m.constraints, m.state.position, m.state.fixed, 40, true);
+  CoarseSpace parts(m.constraints, m.state.position, m.state.fixed, 40, true);
+  ASSERT_TRUE(whole.refresh(a, m.state.position));
+  parts.begin_refresh(m.state.position);
+  EXPECT_TRUE(parts.refreshing());
+  EXPECT_FALSE(parts.ready()) << "nothing in use until the refresh is finished";
+  for (int part = 0; part < 5; ++part) parts.refresh_part(a, part, 5);
+  ASSERT_TRUE(parts.finish_refresh());
+  EXPECT_FALSE(parts.refreshing());
+  const std::size_t n = m.state.position.size();
+  std::vector<Eigen::Vector3d> r(n), z1(n, Eigen::Vector3d::Zero()), z2(n, Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < n; ++i) {
+    r[i] = m.state.fixed[i] ? Eigen::Vector3d::Zero() : testing::random_vector(rng, 1.0);
+  }
+  whole.add_correction(r, z1);
+  parts.add_correction(r, z2);
+  EXPECT_LT(relative_difference(z1, z2), 1e-10);
+}
+
 // A lagged coarse matrix (refreshed at another state) still gives the exact solution: any SPD
 // preconditioner keeps PCG exact.
 TEST(CoarseSpace, LaggedCoarseMatrixStillSolvesExactly) {
   BuiltModel m = clamped_bar();
   const LinearisedSystem at_rest = euler_system(m);
-  CoarseSpace coarse(m.state.position, m.state.fixed, 40, true);
+  CoarseSpace coarse(m.constraints, m.state.position, m.state.fixed, 40, true);
   ASSERT_TRUE(coarse.refresh(at_rest, m.state.position));
   std::mt19937 rng(11);
   perturb(m, rng);
@@ -171,12 +257,7 @@ TEST(CoarseSpace, LaggedCoarseMatrixStillSolvesExactly) {
   const Solve jacobi = solve(m, a, nullptr);
   const Solve lagged = solve(m, a, &coarse);
   ASSERT_TRUE(lagged.cg.converged);
-  double diff = 0, norm = 0;
-  for (std::size_t i = 0; i < m.state.position.size(); ++i) {
-    diff = std::max(diff, (jacobi.x[i] - lagged.x[i]).norm());
-    norm = std::max(norm, jacobi.x[i].norm());
-  }
-  EXPECT_LT(diff, 1e-7 * norm);
+  EXPECT_LT(relative_difference(jacobi.x, lagged.x), 1e-7);
 }
 
 // Whole model: the two-level default and block-Jacobi follow the same trajectory within the CG
