@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Scaling chart of `hvss-bench scaling --json` for docs/RESULTS.md.
+"""Scaling chart of `hvss-bench scaling --json` for docs/PERFORMANCE.md.
 
 Two panels on log-log axes against the number of nodes: the tissue's time per server step and
 the collision's (preprocessing + BVH refit + penetration query), medians over the steps in
@@ -76,7 +76,7 @@ def main():
         ax.set_title(title)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
-    fig.suptitle("hvss-bench scaling: step time against mesh size (docs/PERFORMANCE_TISSUE.md)")
+    fig.suptitle("hvss-bench scaling: step time against mesh size (docs/PERFORMANCE.md)")
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     print(f"wrote {out}")
