@@ -12,14 +12,7 @@
 //           the tissue surface (informative; the client does not use it).
 // No contact, or a contact with no force (no direction to build n from): valid = false and the
 // client fades its force to zero.
-
-#include "hvss/v1/wire.pb.h"
-#include "server/loop/simulation.h"
-
-#include <Eigen/Core>
-
-namespace hvss::network {
-
+//
 // Where S comes from: what the client needs is how the server's force will change over the
 // next round trip as the tool moves, which with a network in between is tens to hundreds of
 // milliseconds of motion, not one step. By default (StiffnessSource::bounded) S is therefore the
