@@ -55,6 +55,14 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(CycloneDDS REQUIRED)
 find_package(pugixml REQUIRED)
+# Bullet, optional: `hvss-bench peer` runs the same press in Bullet's soft bodies beside hvss's
+# tissue (bench/hvss_bench/peer.h). Debian's libbullet-dev, its default single-precision build.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET QUIET IMPORTED_TARGET bullet)
+if(NOT BULLET_FOUND)
+  message(STATUS "Bullet (pkg-config bullet) not found: hvss-bench peer and its test are not "
+                 "built (deploy/setup.sh installs libbullet-dev)")
+endif()
 
 # Where the source tree and the read-only reference data live; tests skip what is absent.
 set(HVSS_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Reference data (paper, SOFA meshes)")

@@ -19,6 +19,7 @@ packages=(
   openssl                                        # test PKI for DDS Security (deploy/security)
   libwebsockets-dev libjs-three                  # hvss-view: HTTP + WebSocket, three.js (page)
   chromium                                       # hvss-view's browser tests (headless)
+  libbullet-dev                                  # optional: Bullet, for `hvss-bench peer`
 )
 
 missing=()
