@@ -7,3 +7,28 @@ add_executable(hvss-bench main.cc scene_run.cc table3.cc latency_loop.cc latency
 target_link_libraries(hvss-bench PRIVATE hvss_loop hvss_session hvss_haptics hvss_cli hvss_client
                       hvss_netsim hvss_transport nlohmann_json::nlohmann_json)
 target_compile_definitions(hvss-bench PRIVATE HVSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# `hvss-bench peer` (peer.h), only with Bullet (the top-level CMakeLists.txt looks for it).
+if(BULLET_FOUND)
+  target_sources(hvss-bench PRIVATE peer.cc peer_body.cc bullet_peer.cc)
+  target_link_libraries(hvss-bench PRIVATE PkgConfig::BULLET)
+  target_compile_definitions(hvss-bench PRIVATE HVSS_WITH_BULLET)
+  # The commit and flags of the build for its JSON: a header cmake/BuildInfo.cmake writes at
+  # every build, rewritten only when they change.
+  string(TOUPPER "${CMAKE_BUILD_TYPE}" type)
+  get_directory_property(options COMPILE_OPTIONS)
+  list(JOIN options " " options)
+  string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${type}} ${options}" flags)
+  set(info ${CMAKE_CURRENT_BINARY_DIR}/generated/hvss_build_info.h)
+  add_custom_target(hvss_build_info
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DIN=${PROJECT_SOURCE_DIR}/cmake/hvss_build_info.h.in -DOUT=${info}
+            -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+            "-DCXX_COMPILER=${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
+            "-DCXX_FLAGS=${flags}" -DBULLET_VERSION=${BULLET_VERSION}
+            -P ${PROJECT_SOURCE_DIR}/cmake/BuildInfo.cmake
+    BYPRODUCTS ${info}
+    VERBATIM)
+  add_dependencies(hvss-bench hvss_build_info)
+  target_include_directories(hvss-bench PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+endif()

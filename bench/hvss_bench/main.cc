@@ -8,10 +8,15 @@
 //   scaling  step time against mesh size, tissue and collision apart
 //   sleep    region sleeping's step time against the disturbed region, and its force
 //            error
+//   peer     the same press in Bullet's soft bodies and hvss's two tiers, cost, force and
+//            penetration (built with Bullet only)
 
 #include "bench/hvss_bench/hertz.h"
 #include "bench/hvss_bench/latency_sweep.h"
 #include "bench/hvss_bench/pareto.h"
+#ifdef HVSS_WITH_BULLET
+#include "bench/hvss_bench/peer.h"
+#endif
 #include "bench/hvss_bench/reference.h"
 #include "bench/hvss_bench/scaling.h"
 #include "bench/hvss_bench/sleep_region.h"
@@ -25,6 +30,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <vector>
 
 int main(int argc, char** argv) {
   CLI::App app{"hvss-bench: experiments on the hybrid collision response", "hvss-bench"};
@@ -192,9 +198,12 @@ int main(int argc, char** argv) {
   stability->add_option("--csv", stability_csv, "Also write the runs as CSV to this file");
   stability->fallthrough();
 
-  const hvss::bench::Subcommand experiments[] = {
+  std::vector<hvss::bench::Subcommand> experiments = {
       hvss::bench::add_reference_command(app), hvss::bench::add_pareto_command(app),
       hvss::bench::add_scaling_command(app), hvss::bench::add_sleep_command(app)};
+#ifdef HVSS_WITH_BULLET
+  experiments.push_back(hvss::bench::add_peer_command(app));
+#endif
 
   if (auto code = hvss::cli::parse(app, argc, argv, log_level)) return *code;
   try {

@@ -79,7 +79,7 @@ v1::Scene scaling_scene(const v1::Scene& base, const ScalingCase& c) {
       hi = hi.cwiseMax(p);
     }
     const double scale = kForeignSize / (hi - lo).maxCoeff();
-    object.set_name("raptor");
+    object.set_name(c.name);
     object.set_mesh_scale(scale);
     object.clear_fixed_regions();
     auto* box = object.add_fixed_regions();

@@ -52,7 +52,8 @@ std::vector<ScalingCase> scaling_cases(const std::string& meshes_dir, const std:
                                        const std::vector<std::string>& kidney_sizes,
                                        const std::vector<std::string>& models);
 
-// The single-object scene of a case, built from the kidney scene `base`. Throws SceneError or
+// The single-object scene of a case, built from the kidney scene `base` (a foreign mesh's object is
+// named after the case; hvss-bench peer builds its body the same way). Throws SceneError or
 // mesh::MeshError naming the mesh when it cannot be used (e.g. its surface is not closed).
 v1::Scene scaling_scene(const v1::Scene& base, const ScalingCase& c);
 // A case that cannot be built comes back with `error` set (logged), not as an exception: one bad
