@@ -74,6 +74,9 @@ add_subdirectory(common)
 add_subdirectory(server)
 add_subdirectory(client)
 
+if(HVSS_BUILD_TESTS OR HVSS_BUILD_BENCH)
+  add_subdirectory(bench/hvss_bench)  # the experiments, shared by hvss-bench and the tests
+endif()
 if(HVSS_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -2,6 +2,5 @@
 add_subdirectory(collision)
 add_subdirectory(tissue)
 add_subdirectory(pipeline)
-add_subdirectory(hvss_bench)
 add_subdirectory(network)
 add_subdirectory(view)

@@ -7,8 +7,6 @@ hvss_add_test(NAME haptics_test
     force_smoother_test.cc
     force_variance_test.cc
     haptic_replay_test.cc
-    # The bench's replay (hvss-bench table3 and sleep measure on it), compiled in here so the
-    # test does not depend on HVSS_BUILD_BENCH.
-    ${PROJECT_SOURCE_DIR}/bench/hvss_bench/haptic_replay.cc
-  LIBS hvss_haptics GTest::gmock
+  # hvss_experiments: the bench's replay (hvss-bench table3 and sleep measure on it).
+  LIBS hvss_haptics hvss_experiments GTest::gmock
   LABELS unit)

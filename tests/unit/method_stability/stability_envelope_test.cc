@@ -9,6 +9,7 @@
 #include "server/loop/press_path.h"
 #include "server/loop/simulation.h"
 #include "server/scene/tissue_scene.h"
+#include "tests/support/reduced_size.h"
 
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
@@ -23,10 +24,13 @@ using hvss::bench::run_stability;
 const std::string kScene = std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt";
 constexpr double kPressAndStroke = 3.0;  // s of the path: approach, 5 mm press, sideways stroke
 
-hvss::v1::Scene scene() {
+// The paper's scene: full size, or the 0.25x kidney under the sanitizers where the case holds at
+// both sizes (tests/support/reduced_size.h; HVSS_TEST_REDUCED=1 checks it in Release).
+hvss::v1::Scene full_scene() {
   spdlog::set_level(spdlog::level::err);
   return hvss::scene::load_scene(kScene);
 }
+hvss::v1::Scene scene() { return hvss::test::at_test_size(full_scene()); }
 
 // Inside: the whole path (press, stroke, withdraw, settle) at the scene's settings; the contact
 // surface with the deformable-model force only on a 4 x softer tissue (see below). One test per
@@ -57,10 +61,11 @@ TEST(StabilityEnvelope, ContactSurfaceWithDeformableModelLetsGoSmoothly) {
 
 // The penalty spring 16 x stiffer (4800 N/m) chatters at the 250 Hz server step: the force jumps
 // by more than a quarter of its peak from step to step (Table I's "bad stability" of penalty).
+// Full size always: the 0.25x kidney's heavier surface nodes take that spring stably.
 TEST(StabilityEnvelope, StiffPenaltyOscillates) {
   auto c = method_case("penalty");
   c.stiffness_scale = 16;
-  const auto r = run_stability(scene(), c, false, kPressAndStroke);
+  const auto r = run_stability(full_scene(), c, false, kPressAndStroke);
   EXPECT_FALSE(r.stable);
   EXPECT_EQ(r.reason, "oscillation");
 }

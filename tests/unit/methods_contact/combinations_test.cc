@@ -20,6 +20,7 @@
 #include "server/loop/simulation.h"
 #include "server/scene/scene_loader.h"
 #include "server/scene/scene_meshes.h"
+#include "tests/support/reduced_size.h"
 
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
@@ -45,11 +46,15 @@ struct PathRun {
   Eigen::Vector3d force_at_press{0, 0, 0}, support_at_press{0, 0, 0};
   double min_stroke_normal = 1e9, max_step_change = 0, max_withdrawn_force = 0;
   int non_finite = 0, tunnelled = 0;
+  double penalty_stiffness = 0;  // N/m, the scene's
 };
 
 PathRun run_path(DeformationMethod d, ForceMethod f) {
   spdlog::set_level(spdlog::level::warn);
-  auto scene = hvss::scene::load_scene(std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt");
+  // The 0.25x kidney under the sanitizers (tests/support/reduced_size.h); the bounds below hold
+  // at both sizes (HVSS_TEST_REDUCED=1 checks it in Release).
+  auto scene = hvss::test::at_test_size(
+      hvss::scene::load_scene(std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt"));
   scene.mutable_methods()->set_deformation(d);
   scene.mutable_methods()->set_force(f);
   auto tissue = hvss::scene::build_tissue_scene(scene, hvss::scene::load_scene_meshes(scene));
@@ -59,6 +64,7 @@ PathRun run_path(DeformationMethod d, ForceMethod f) {
   const int press_step = static_cast<int>(std::lround(kPressEnd / sim.period()));
   std::vector<Eigen::Vector3d> internal(sim.tissue().model.node_count());
   PathRun out;
+  out.penalty_stiffness = scene.methods().penalty_stiffness_n_per_m();
   Eigen::Vector3d previous(0, 0, 0);
   for (int i = 1; i <= steps; ++i) {
     const double t = i * sim.period();
@@ -101,12 +107,18 @@ TEST_P(Combination, PressTumourPath) {
   EXPECT_EQ(r.non_finite, 0);
   EXPECT_EQ(r.tunnelled, 0);
   EXPECT_LE(r.max_force, kDeviceMaxForce);
-  EXPECT_GT(r.max_force, 0) << "the tool presses 5 mm into the tumour: some force must appear"
-                            << " (the penalty force reads ~0 with the contact surface only)";
+  // Table I: the penalty force after the contact surface reads at most its stiffness times the
+  // surface's tolerance (no penetration is left to measure: why the paper pairs the contact
+  // surface with insert springs); every other pair feels the 5 mm press.
+  const double cs_tolerance = hvss::deformation::ContactSurfaceOptions{}.tolerance;
+  if (d == hvss::v1::DEFORMATION_CONTACT_SURFACE && f == hvss::v1::FORCE_PENALTY) {
+    EXPECT_LE(r.max_force, r.penalty_stiffness * cs_tolerance);
+  } else {
+    EXPECT_GT(r.max_force, 0) << "the tool presses 5 mm into the tumour: some force must appear";
+  }
   EXPECT_EQ(r.max_withdrawn_force, 0);
 
   // Table I.
-  const double cs_tolerance = hvss::deformation::ContactSurfaceOptions{}.tolerance;
   const double release = hvss::deformation::InsertSpringSettings{}.release_distance;
   if (d == hvss::v1::DEFORMATION_CONTACT_SURFACE) {
     EXPECT_LE(r.max_penetration, cs_tolerance);
