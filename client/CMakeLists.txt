@@ -68,5 +68,5 @@ set_source_files_properties(observe/snapshot_renderer.cc PROPERTIES COMPILE_DEFI
 add_executable(hvss-observe app/observe_main.cc)
 target_link_libraries(hvss-observe PRIVATE hvss_observe hvss_cli nlohmann_json::nlohmann_json)
 
-# hvss-view (issue #21): the session live in a browser.
+# hvss-view: the session live in a browser (docs/VIEW.md).
 add_subdirectory(view)

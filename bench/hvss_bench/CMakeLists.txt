@@ -1,11 +1,12 @@
 # The experiments hvss-bench runs, as one library: the subcommands and the tests that pin their
-# results (tests/unit/{fem,haptics,latency,method_stability,pareto}) share one compiled copy.
+# results (tests/unit/{fem,haptics,latency,method_stability,methods_contact,pareto}) share one
+# compiled copy.
 # Built whenever tests or benchmarks are.
 # hvss_client + hvss_netsim + hvss_session + hvss_transport: the latency loop runs the client's
 # servo tick, the delay line, the server's session core and the wire conversions in-process (no
 # DDS participant is made).
 add_library(hvss_experiments STATIC scene_run.cc latency_loop.cc stability.cc hertz.cc
-            scene_variant.cc reference.cc pareto_front.cc haptic_replay.cc)
+            scene_variant.cc reference.cc pareto_front.cc haptic_replay.cc scaling.cc)
 target_include_directories(hvss_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hvss_experiments PUBLIC hvss_loop hvss_session hvss_haptics hvss_cli
                       hvss_client hvss_netsim hvss_transport nlohmann_json::nlohmann_json)
@@ -15,12 +16,12 @@ if(NOT HVSS_BUILD_BENCH)
   return()
 endif()
 
-add_executable(hvss-bench main.cc table3.cc latency_sweep.cc pareto.cc scaling.cc
-               sleep_region.cc)
+add_executable(hvss-bench main.cc table3.cc latency_sweep.cc pareto.cc sleep_region.cc
+               provenance.cc)
 target_link_libraries(hvss-bench PRIVATE hvss_experiments)
 target_compile_definitions(hvss-bench PRIVATE HVSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-# The commit and flags of the build for the JSON the subcommands write: a header
+# The commit and flags of the build for the JSON the subcommands write (provenance.h): a header
 # cmake/BuildInfo.cmake writes at every build, rewritten only when they change.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" type)
 get_directory_property(options COMPILE_OPTIONS)

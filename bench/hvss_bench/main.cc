@@ -14,6 +14,7 @@
 #include "bench/hvss_bench/hertz.h"
 #include "bench/hvss_bench/latency_sweep.h"
 #include "bench/hvss_bench/pareto.h"
+#include "bench/hvss_bench/provenance.h"
 #ifdef HVSS_WITH_BULLET
 #include "bench/hvss_bench/peer.h"
 #endif
@@ -214,7 +215,8 @@ int main(int argc, char** argv) {
       const auto scene = hvss::scene::load_scene(scene_file);
       t3.deformation = hvss::scene::deformation_methods().at(deformation);
       const auto result = hvss::bench::table3(scene, t3);
-      std::cout << (json ? result.dump() + "\n" : hvss::bench::format_table3(result));
+      std::cout << (json ? hvss::bench::with_provenance(result).dump() + "\n"
+                         : hvss::bench::format_table3(result));
     }
     if (*latency) {
       const auto scene = hvss::scene::load_scene(scene_file);
@@ -227,7 +229,7 @@ int main(int argc, char** argv) {
       const auto runs = hvss::bench::run_sweep(scene, hvss::bench::sweep_cases(sweep), lat, jobs);
       if (!csv_file.empty()) hvss::bench::write_csv(csv_file, runs);
       if (!trace_prefix.empty()) hvss::bench::write_traces(trace_prefix, runs);
-      std::cout << (json ? hvss::bench::to_json(runs).dump() + "\n"
+      std::cout << (json ? hvss::bench::with_provenance(hvss::bench::to_json(runs)).dump() + "\n"
                          : hvss::bench::format_table(runs));
     }
     if (*hertz) {
@@ -238,7 +240,7 @@ int main(int argc, char** argv) {
       std::vector<hvss::v1::TissueModel> models;
       for (const auto& m : hertz_models) models.push_back(hvss::scene::tissue_models().at(m));
       const auto result = hvss::bench::run_hertz(scene, models, hz);
-      std::cout << (json ? hvss::bench::to_json(result).dump() + "\n"
+      std::cout << (json ? hvss::bench::with_provenance(hvss::bench::to_json(result)).dump() + "\n"
                          : hvss::bench::format_table(result));
     }
     if (*stability) {
@@ -251,7 +253,7 @@ int main(int argc, char** argv) {
       const auto runs = hvss::bench::run_stability_sweep(scene, hvss::bench::stability_cases(stab),
                                                          stability_jobs);
       if (!stability_csv.empty()) hvss::bench::write_stability_csv(stability_csv, runs);
-      std::cout << (json ? hvss::bench::to_json(runs).dump() + "\n"
+      std::cout << (json ? hvss::bench::with_provenance(hvss::bench::to_json(runs)).dump() + "\n"
                          : hvss::bench::format_stability(runs));
     }
     return 0;

@@ -2,6 +2,7 @@
 
 #include "bench/hvss_bench/parallel_runs.h"
 #include "bench/hvss_bench/pareto_front.h"
+#include "bench/hvss_bench/provenance.h"
 #include "bench/hvss_bench/scene_run.h"
 #include "bench/hvss_bench/scene_variant.h"
 #include "common/haptics/force_variance.h"
@@ -267,14 +268,15 @@ Subcommand add_pareto_command(CLI::App& parent) {
   app->add_flag("--json", o->json, "Print one JSON object {\"runs\":[...]}");
   app->add_option("--csv", o->csv, "Also write the runs as CSV to this file");
   app->fallthrough();
-  return {app, [o] {
-            const auto scene = scene::load_scene(o->scene);
-            const auto hertz = read_hertz_errors(o->hertz);
-            auto runs = run_pareto(scene, pareto_cases(o->spec), hertz, o->jobs);
-            measure_against(runs, read_series_csv(o->reference));
-            if (!o->csv.empty()) write_pareto_csv(o->csv, runs);
-            std::cout << (o->json ? to_json(runs).dump() + "\n" : format_pareto(runs));
-          }};
+  return {
+      app, [o] {
+        const auto scene = scene::load_scene(o->scene);
+        const auto hertz = read_hertz_errors(o->hertz);
+        auto runs = run_pareto(scene, pareto_cases(o->spec), hertz, o->jobs);
+        measure_against(runs, read_series_csv(o->reference));
+        if (!o->csv.empty()) write_pareto_csv(o->csv, runs);
+        std::cout << (o->json ? with_provenance(to_json(runs)).dump() + "\n" : format_pareto(runs));
+      }};
 }
 
 }  // namespace hvss::bench

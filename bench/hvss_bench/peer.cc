@@ -1,10 +1,10 @@
 #include "bench/hvss_bench/peer.h"
 
+#include "bench/hvss_bench/provenance.h"
 #include "bench/hvss_bench/scaling.h"
 #include "common/scene/press_path.h"
 #include "common/scene/scene_loader.h"
 #include "common/scene/scene_meshes.h"
-#include "hvss_build_info.h"
 #include "server/loop/simulation.h"
 #include "server/scene/tissue_scene.h"
 
@@ -79,18 +79,6 @@ PeerRecord run_hvss(const v1::Scene& scene, const scene::Trajectory& path, const
         s.reaction_z = reaction;
         return result.finite;
       });
-}
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      if (colon != std::string::npos) return line.substr(line.find_first_not_of(' ', colon + 1));
-    }
-  }
-  return "unknown";
 }
 
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nullptr; }
@@ -269,41 +257,34 @@ nlohmann::json to_json(const PeerResult& result, int series_every) {
   }
   const double ratio = floor_ratio(result);
   const auto& tm = result.timing;
-  return {{"commit", HVSS_GIT_COMMIT},
-          {"build",
-           {{"type", HVSS_BUILD_TYPE},
-            {"compiler", HVSS_CXX_COMPILER},
-            {"cxx_flags", HVSS_CXX_FLAGS},
-            {"bullet", HVSS_BULLET_VERSION " (single precision)"}}},
-          {"machine", {{"cpu", cpu_model()}}},
-          {"mesh",
-           {{"file", result.mesh},
-            {"nodes", result.nodes},
-            {"tetrahedra", result.tetrahedra},
-            {"surface_triangles", result.surface_triangles},
-            {"fixed_nodes", result.fixed_nodes},
-            {"scale", result.mesh_scale}}},
-          {"material",
-           {{"density_kg_m3", result.material.density},
-            {"youngs_modulus_pa", result.material.youngs_modulus},
-            {"poisson_ratio", result.material.poisson_ratio},
-            {"damping_s", result.material.damping_s}}},
-          {"tool_radius_m", result.tool_radius},
-          {"depth_m", result.depth},
-          {"dt_s", result.dt},
-          {"cg_iterations", result.cg_iterations},
-          {"path_s",
-           {{"touch", tm.touch_s},
-            {"pressed", tm.press_s},
-            {"hold_end", tm.hold_s},
-            {"released", tm.release_s},
-            {"end", tm.end_s},
-            {"settle_window", tm.settle_window_s}}},
-          {"runs", runs},
-          {"floor",
-           {{"required", kPeerFloor},
-            {"ratio", number_or_null(ratio)},
-            {"met", std::isfinite(ratio) && ratio >= kPeerFloor}}}};
+  return with_provenance({{"mesh",
+                           {{"file", result.mesh},
+                            {"nodes", result.nodes},
+                            {"tetrahedra", result.tetrahedra},
+                            {"surface_triangles", result.surface_triangles},
+                            {"fixed_nodes", result.fixed_nodes},
+                            {"scale", result.mesh_scale}}},
+                          {"material",
+                           {{"density_kg_m3", result.material.density},
+                            {"youngs_modulus_pa", result.material.youngs_modulus},
+                            {"poisson_ratio", result.material.poisson_ratio},
+                            {"damping_s", result.material.damping_s}}},
+                          {"tool_radius_m", result.tool_radius},
+                          {"depth_m", result.depth},
+                          {"dt_s", result.dt},
+                          {"cg_iterations", result.cg_iterations},
+                          {"path_s",
+                           {{"touch", tm.touch_s},
+                            {"pressed", tm.press_s},
+                            {"hold_end", tm.hold_s},
+                            {"released", tm.release_s},
+                            {"end", tm.end_s},
+                            {"settle_window", tm.settle_window_s}}},
+                          {"runs", runs},
+                          {"floor",
+                           {{"required", kPeerFloor},
+                            {"ratio", number_or_null(ratio)},
+                            {"met", std::isfinite(ratio) && ratio >= kPeerFloor}}}});
 }
 
 std::string format_peer(const PeerResult& result) {

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Runs the press_tumour path offline for every deformation x force method (issue #3's
+"""Runs the press_tumour path offline for every deformation x force method (the
 performance table) and prints a Markdown table: server step median / p99, CPU ms per simulated
 ms, realtime factor, peak force, deepest penetration.
 

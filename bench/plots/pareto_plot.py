@@ -105,9 +105,17 @@ def main():
     parser.add_argument("--merged-csv", default=None, help="and as hvss-bench pareto's CSV")
     args = parser.parse_args()
     paths = [pathlib.Path(p) for p in args.json]
-    runs = merge([r for p in paths for r in json.loads(p.read_text())["runs"]])
+    inputs = [json.loads(p.read_text()) for p in paths]
+    runs = merge([r for j in inputs for r in j["runs"]])
     if args.merged:
-        pathlib.Path(args.merged).write_text(json.dumps({"runs": runs}, indent=1) + "\n")
+        # The provenance keys hvss-bench writes (bench/hvss_bench/provenance.h), from the first
+        # input; inputs from other commits or builds are named.
+        merged = {k: inputs[0][k] for k in ("commit", "build", "machine") if k in inputs[0]}
+        others = sorted({j.get("commit", "unknown") for j in inputs} - {merged.get("commit")})
+        if others:
+            merged["other_commits"] = others
+        merged["runs"] = runs
+        pathlib.Path(args.merged).write_text(json.dumps(merged, indent=1) + "\n")
     if args.merged_csv:
         write_csv(runs, pathlib.Path(args.merged_csv))
     out = pathlib.Path(args.out) if args.out else paths[0].with_suffix(".png")

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Soak benchmark (issue #8; not in CI): hvss-server + hvss-client for a long run with the
+"""Soak benchmark (not in CI): hvss-server + hvss-client for a long run with the
 press_tumour path repeated (hvss-client --repeat), sampling the resident memory (VmRSS) of both
 processes over time, then reporting growth and the servo overruns.
 

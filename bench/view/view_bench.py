@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""hvss-view's floors (issue #21; docs/VIEW.md; not in CI). Two phases on a real session
+"""hvss-view's floors (docs/VIEW.md; not in CI). Two phases on a real session
 (hvss-server + hvss-client --repeat on the press_tumour path, paper's scene):
 
   page   hvss-view and one headless Chromium (SwiftShader WebGL) showing the page: the page's own

@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
                "Networked with --device sim: the press_tumour path over and over (back to the "
                "start in 1 s after each pass; soak and fault tests)");
   app.add_flag("--no-guard", no_guard,
-               "Networked: no feedback watchdog and passivity guard (issue #5; on by default "
+               "Networked: no feedback watchdog and passivity guard (docs/LATENCY.md; on by default "
                "with --server)");
   app.add_option("--security", security_dir,
                  "Networked: DDS Security with this folder's certificates and signed documents "
@@ -237,7 +237,7 @@ int main(int argc, char** argv) {
     if (server) {
       net.impairment = hvss::netsim::to_impairment(netsim_flags);
       if (net.impairment.any())
-        spdlog::warn("latency injection (degraded link, issue #5): {}",
+        spdlog::warn("latency injection (degraded link, docs/LATENCY.md): {}",
                      hvss::netsim::describe(net.impairment));
       network = std::make_unique<hvss::client::ClientNetwork>(net);
       // Before waiting for the server: its transient-local keyframes arrive during the wait.

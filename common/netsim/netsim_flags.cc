@@ -14,7 +14,7 @@ void require(bool ok, const std::string& what) {
 
 void add_netsim_flags(CLI::App& app, NetsimFlags& f, std::vector<std::string> directions) {
   auto* g = app.add_option_group("Latency injection",
-                                 "In-process delay line on every hvss topic (issue #5)");
+                                 "In-process delay line on every hvss topic (docs/LATENCY.md)");
   g->add_option("--net-delay", f.delay_ms, "Fixed one-way delay, ms")
       ->check(CLI::Range(0.0, 3.6e6))
       ->each([&f](const std::string&) { f.given = true; });

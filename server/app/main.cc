@@ -224,7 +224,7 @@ int main(int argc, char** argv) {
       net.dds.extra_xml = hvss::transport::security_config_xml(security_dir);
     net.impairment = hvss::netsim::to_impairment(netsim_flags);
     if (net.impairment.any())
-      spdlog::warn("latency injection (degraded link, issue #5): {}",
+      spdlog::warn("latency injection (degraded link, docs/LATENCY.md): {}",
                    hvss::netsim::describe(net.impairment));
     auto scene = hvss::scene::load_scene(scene_file);
     hvss::scene::override_methods(scene, deformation, force);

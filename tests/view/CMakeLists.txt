@@ -1,4 +1,4 @@
-# hvss-view (issue #21, docs/VIEW.md): a real session watched from headless Chromium, and the
+# hvss-view (docs/VIEW.md): a real session watched from headless Chromium, and the
 # viewer's access rules. Label view: the Release stage only (the asan and tsan presets exclude it).
 if(TARGET hvss-view)
   find_package(ZLIB REQUIRED)

@@ -1,4 +1,4 @@
-// hvss-view in a real browser (issue #21, docs/VIEW.md): Debian's Chromium, headless with
+// hvss-view in a real browser (docs/VIEW.md): Debian's Chromium, headless with
 // SwiftShader's WebGL, driven through its DevTools protocol (tests/support/chromium.h), watches a
 // real hvss-server + hvss-client session on a DDS domain and session of their own:
 //  * the page draws the meshes (every vertex of both objects), the tool moves, and at the end the

@@ -38,6 +38,23 @@ class LatencyLoopTest : public testing::Test {
   scene::SceneMeshes meshes_ = scene::load_scene_meshes(scene_);
 };
 
+// What holds for any compiler and flags: every strategy's device force finite and below the
+// map's 2 N ceiling on every tick, at 50 ms with jitter and loss. The verdicts below are
+// deterministic for one build, but a chaotic closed loop: another compiler's rounding (the
+// sanitizer builds are clang -O2) moves their energies near the tolerance, so the sanitizer
+// stages run this case and the Release stage the verdicts (CMakePresets.json, asan).
+TEST_F(LatencyLoopTest, EveryStrategyRendersAFiniteBoundedForce) {
+  for (const Strategy s : {Strategy::naive, Strategy::local_model, Strategy::local_model_guard}) {
+    const auto r = run(s, 50, 10, 0.05);
+    ASSERT_EQ(r.device_force.size(), 1500u);
+    for (const auto& f : r.device_force) {
+      ASSERT_TRUE(f.allFinite());
+      ASSERT_LE(f.norm(), 2.0 + 1e-9);
+    }
+    EXPECT_GT(r.peak_force_n, 0.1);  // the contact is felt
+  }
+}
+
 TEST_F(LatencyLoopTest, GuardedLocalModelStaysBoundedAndPassiveAt50ms) {
   const auto r = run(Strategy::local_model_guard, 50);
   EXPECT_TRUE(r.stable) << r.reason;

@@ -6,3 +6,7 @@ hvss_add_test(NAME methods_contact_test
 # (about 6 s of CPU each in Release), so CTest can run them in parallel.
 hvss_add_test(NAME methods_combinations_test SOURCES combinations_test.cc
   LIBS hvss_loop LABELS unit)
+# The default pair on SOFA's liver against the FEM tier's reaction (the foreign-mesh scene of
+# hvss-bench scaling, library hvss_experiments).
+hvss_add_test(NAME second_shape_test SOURCES second_shape_test.cc
+  LIBS hvss_experiments LABELS unit)
