@@ -9,7 +9,7 @@
 #   tsan     the threaded unit tests and SanitizedSession under ThreadSanitizer, clang-14
 #            (presets tsan, tsan-session; the build preset lists the executables it builds)
 #   fuzz     the libFuzzer targets (clang, preset fuzz), each for HVSS_FUZZ_SECONDS (60 s)
-# HVSS_TEST_STAGES selects stages (default: all four, about an hour on 2 cores; e.g.
+# HVSS_TEST_STAGES selects stages (default: all four, about 40 minutes on 2 cores; e.g.
 #   HVSS_TEST_STAGES=release ./deploy/test.sh   for the Release suite alone).
 set -euo pipefail
 cd "$(dirname "$0")/.."
