@@ -1,33 +1,12 @@
 #pragma once
-// `hvss-bench peer`: hvss's tissue beside a peer, Bullet's soft bodies, on one press in one
-// process, each run after the other on the calling thread (its CPU time per step measured alone).
-//
-// The body: one SOFA mesh (default SOFA's liver, ../shared/meshes/sofa/liver2.msh: 507 nodes /
-// 1493 tetrahedra; an organ like the kidney scene's, with a broad top to press, and surface edges
-// of ~7 mm, where liver.msh's 15 mm let the 5 mm sphere fall between the nodes of Bullet's
-// node-based contacts and the armadillo's highest point is its tail tip, which bends away), built
-// as hvss-bench scaling builds a foreign mesh (scaling.h): scaled to the kidney's 110 mm, its
-// lowest 15 % along z held fixed, the kidney's material (E 10 kPa, nu 0.45, 1050 kg/m^3,
-// damping_s 0.01 s) and tool (sphere r = 5 mm). The press (peer_body.h): from 5 mm above the
-// highest surface node down, `depth` in, held 1 s, released, one step per 4 ms (the
-// kidney scene's server period) for 4 s.
-//
-// The runs, each from the same arrays (PeerBody):
-//   bullet_deformable            Bullet's FEM (bullet_peer.h) at `cg_iterations` CG
-//                                iterations per step;
-//   bullet_deformable_converged  the same at Bullet's own cap and tolerance (optional);
-//   bullet_classic               Bullet's position-based soft body;
-//   hvss_mass_point, hvss_fem    hvss's two tiers through loop::Simulation as the server runs
-//                                them (the kidney scene's methods: contact surface + insert
-//                                spring, its solver settings, region sleeping).
-// Reported per run: thread CPU seconds per simulated second (over the whole press and over the
-// steps in contact), the force on the tool at the hold (the mean of its +z component over the
-// hold's last settle_window_s: hvss, its force method; Bullet's FEM, the support reaction;
-// Bullet's classic body, the contact impulses / dt; see bullet_peer.h), the support reaction
-// where there is one, and the penetration of the sphere into the surface (max over the run, mean
-// over the hold window), measured the same way on every solver's node positions.
-// The floor: hvss's FEM tier at least 5x cheaper per simulated second than Bullet's deformable
-// solver at 10 iterations and the same step.
+// `hvss-bench peer`: hvss's two tissue tiers beside Bullet's soft bodies (FEM at a CG cap and
+// converged, and the classic position-based body) on one press of one SOFA mesh, each run after
+// the other on the calling thread, so each one's thread CPU time is its own. The body is built as
+// hvss-bench scaling builds a foreign mesh (scaling.h: the kidney's size, material and tool, its
+// lowest 15 % fixed); the press is peer_body.h's. Reported per run: CPU s per simulated s, the
+// force at the hold (hvss: its force method; Bullet FEM: the support reaction; classic: contact
+// impulses / dt) and the sphere's penetration, measured alike on every solver's nodes. What is
+// compared and why: docs/PERFORMANCE.md, "A peer: Bullet on the same press".
 
 #include "bench/hvss_bench/bullet_peer.h"
 #include "bench/hvss_bench/peer_body.h"
