@@ -28,13 +28,10 @@ class LatencyLoopTest : public testing::Test {
     return run_latency_case(scene_, meshes_, {s, delay_ms * 1e-3, jitter_ms * 1e-3, loss}, o);
   }
 
-  // The paper's pair with its balance springs, the force these latency floors were set on (the
+  // The paper's pair with its literal (balance) springs, scenes/kidney_tumor_balance.pbtxt (the
   // springs give the local contact model an exact tangent).
-  v1::Scene scene_ = [] {
-    auto s = scene::load_scene(std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor.pbtxt");
-    s.mutable_methods()->set_force(v1::FORCE_INSERT_SPRING_BALANCE);
-    return s;
-  }();
+  v1::Scene scene_ =
+      scene::load_scene(std::string(HVSS_SOURCE_DIR) + "/scenes/kidney_tumor_balance.pbtxt");
   scene::SceneMeshes meshes_ = scene::load_scene_meshes(scene_);
 };
 
